@@ -1,0 +1,16 @@
+//! fuzzynav-core: the pure-Rust core of fuzzynav.
+//!
+//! Exact 2-D world geometry with fast ray casting ([`world`]), occupancy grids and the ROS
+//! map_server format ([`grid_map`], [`map_yaml`]), the run's random generator ([`rng`]) and the
+//! Nomad 200 sensor ring ([`nomad200`]). It knows nothing of Python; `fuzzynav-py` binds it.
+
+pub mod error;
+pub mod geometry;
+pub mod grid_map;
+pub mod map_yaml;
+pub mod nomad200;
+pub mod rng;
+pub mod units;
+pub mod world;
+
+pub use error::{Error, Result};

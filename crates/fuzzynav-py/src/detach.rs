@@ -1,0 +1,28 @@
+//! The helper every heavy entry point goes through: run core code without the GIL, catch a
+//! panic (a fuzzynav bug) as `FuzzyNavError` instead of letting it reach Python, and map the
+//! core's error.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use pyo3::prelude::*;
+
+use crate::errors::{FuzzyNavError, OrRaise};
+
+/// Runs `work` with the GIL released.
+pub fn detach<T, F>(py: Python<'_>, work: F) -> PyResult<T>
+where
+    F: Send + FnOnce() -> fuzzynav_core::Result<T>,
+    T: Send,
+{
+    match py.detach(|| catch_unwind(AssertUnwindSafe(work))) {
+        Ok(result) => result.or_raise(),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            Err(FuzzyNavError::new_err(format!("internal error in fuzzynav (please report it): {what}")))
+        }
+    }
+}

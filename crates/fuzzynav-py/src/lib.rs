@@ -1,0 +1,30 @@
+//! Python bindings of fuzzynav-core, built by maturin as the private module
+//! `fuzzynav._fuzzynav` and re-exported by the `fuzzynav` package.
+//!
+//! One file per core module; `errors.rs` maps core errors onto the exception tree in one place;
+//! `detach.rs` runs heavy calls without the GIL; `input.rs` reads arguments with errors naming
+//! the argument.
+
+mod detach;
+mod errors;
+mod grid_map;
+mod input;
+mod nomad200;
+mod rng;
+mod world;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<world::World>()?;
+    m.add_class::<world::Obstacle>()?;
+    m.add_class::<world::Contact>()?;
+    m.add_class::<grid_map::GridMap>()?;
+    m.add_class::<rng::Rng>()?;
+    m.add_class::<nomad200::Nomad200>()?;
+    m.add_class::<nomad200::Scan>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

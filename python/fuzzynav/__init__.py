@@ -1,0 +1,36 @@
+"""fuzzynav: fuzzy behavior arbitration for mobile robots.
+
+A Nomad 200 class robot in a partially known 2-D world: exact geometry and fast ray casting,
+occupancy grids in the ROS map_server format, and the robot's sonar, infrared and bumper
+sensors, all in a Rust core (``fuzzynav._fuzzynav``) driven from this thin Python layer.
+"""
+
+from fuzzynav._fuzzynav import (
+    ConfigError,
+    Contact,
+    FuzzyNavError,
+    GridMap,
+    MapError,
+    Nomad200,
+    Obstacle,
+    PlanningError,
+    Rng,
+    Scan,
+    World,
+    __version__,
+)
+
+__all__ = [
+    "ConfigError",
+    "Contact",
+    "FuzzyNavError",
+    "GridMap",
+    "MapError",
+    "Nomad200",
+    "Obstacle",
+    "PlanningError",
+    "Rng",
+    "Scan",
+    "World",
+    "__version__",
+]
