@@ -4,6 +4,8 @@
 //! hexagons 0.2–1.2 m across), rays from random free points in random directions, 6.477 m
 //! range (the sonar's). `cargo bench -p fuzzynav-core` prints ns per ray; rays/s = 1e9 / that.
 
+#![allow(clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use fuzzynav_core::nomad200::Nomad200;
 use fuzzynav_core::rng::Rng;
@@ -66,8 +68,10 @@ fn bench_cast_rays(c: &mut Criterion) {
 fn bench_scan(c: &mut Criterion) {
     let mut rng = Rng::new(200);
     let world = arena(200, &mut rng);
-    let poses: Vec<[f64; 3]> =
-        free_points(&world, 256, &mut rng).into_iter().map(|[x, y]| [x, y, rng.uniform(0.0, 6.283)]).collect();
+    let poses: Vec<[f64; 3]> = free_points(&world, 256, &mut rng)
+        .into_iter()
+        .map(|[x, y]| [x, y, rng.uniform(0.0, std::f64::consts::TAU)])
+        .collect();
     let robot = Nomad200::default();
     world.prepare();
     let mut i = 0;

@@ -4,6 +4,7 @@
 //! map_server format ([`grid_map`], [`map_yaml`]), the run's random generator ([`rng`]) and the
 //! Nomad 200 sensor ring ([`nomad200`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
+pub mod bvh;
 pub mod error;
 pub mod geometry;
 pub mod grid_map;

@@ -2,22 +2,21 @@
 //! robot's map) or unknown (only the simulator knows it).
 //!
 //! The geometry is exact: every obstacle is a parry2d [`ConvexPolygon`], and all of them sit
-//! under one parry2d [`Bvh`] (a second one holds only the known obstacles, for `known_only`
-//! queries). Both trees are built lazily on the first query after an edit.
+//! under one bounding-volume hierarchy ([`crate::bvh::Bvh`]; a second one holds only the known
+//! obstacles, for `known_only` queries). Both trees are built lazily on the first query after
+//! an edit.
 //!
 //! The arena is `[x_min, x_max] × [y_min, y_max]`; its four walls are boxes of
 //! [`WALL_THICKNESS_M`] just outside it, known, and always obstacles `0..4`.
 
 use std::sync::OnceLock;
 
-use parry2d_f64::bounding_volume::Aabb;
-use parry2d_f64::math::{Point, Vector};
-use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
-use parry2d_f64::query::Ray;
-use parry2d_f64::shape::{ConvexPolygon, Shape};
+use parry2d_f64::shape::ConvexPolygon;
+
+use crate::bvh::{Bvh, RayStack};
 
 use crate::error::{finite, non_negative, positive, Error, Result};
-use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, ray_polygon, Vec2};
+use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, Vec2};
 use crate::grid_map::GridMap;
 
 /// Thickness of the four boundary walls, outside the arena.
@@ -146,17 +145,14 @@ impl World {
 
     fn index(&self) -> &Index {
         self.index.get_or_init(|| {
-            let leaves = |known_only: bool| {
+            let polygons = |known_only: bool| {
                 self.obstacles
                     .iter()
                     .enumerate()
                     .filter(move |(_, o)| o.known || !known_only)
-                    .map(|(i, o)| (i, o.polygon.compute_local_aabb()))
+                    .map(|(i, o)| (i, &o.polygon))
             };
-            Index {
-                all: Bvh::from_iter(BvhBuildStrategy::Binned, leaves(false)),
-                known: Bvh::from_iter(BvhBuildStrategy::Binned, leaves(true)),
-            }
+            Index { all: Bvh::build(polygons(false)), known: Bvh::build(polygons(true)) }
         })
     }
 
@@ -176,15 +172,18 @@ impl World {
 
     /// Distance from `origin` along the unit vector `dir` to the nearest obstacle, or
     /// `max_range_m` when nothing is hit within it; 0 when `origin` is inside an obstacle.
-    /// Inputs are assumed valid (see [`World::cast_rays`] for the checked batch version).
+    /// Inputs are assumed valid (see [`World::cast_rays`] for the checked batch version);
+    /// `stack` is scratch space reused across calls.
     #[inline]
-    pub fn cast_ray_unchecked(&self, origin: Vec2, dir: Vec2, max_range_m: f64, known_only: bool) -> f64 {
-        let ray = Ray::new(Point::new(origin[0], origin[1]), Vector::new(dir[0], dir[1]));
-        self.tree(known_only)
-            .cast_ray(&ray, max_range_m, |leaf, best| {
-                ray_polygon(&self.obstacles[leaf as usize].polygon, origin, dir, best)
-            })
-            .map_or(max_range_m, |(_, t)| t)
+    pub fn cast_ray_unchecked(
+        &self,
+        stack: &mut RayStack,
+        origin: Vec2,
+        dir: Vec2,
+        max_range_m: f64,
+        known_only: bool,
+    ) -> f64 {
+        self.tree(known_only).cast_ray(stack, origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
     }
 
     /// Casts one ray per origin: `out[i]` is the distance from `origins[i]` in direction
@@ -229,14 +228,10 @@ impl World {
             return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
         }
         let tree = self.tree(known_only);
+        let mut stack = RayStack::default();
         for ((o, &a), slot) in origins.iter().zip(angles_rad).zip(out.iter_mut()) {
             let (s, c) = a.sin_cos();
-            let ray = Ray::new(Point::new(o[0], o[1]), Vector::new(c, s));
-            *slot = tree
-                .cast_ray(&ray, max_range_m, |leaf, best| {
-                    ray_polygon(&self.obstacles[leaf as usize].polygon, *o, [c, s], best)
-                })
-                .map_or(max_range_m, |(_, t)| t);
+            *slot = tree.cast_ray(&mut stack, *o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
         }
         Ok(())
     }
@@ -247,19 +242,14 @@ impl World {
         finite("x", center[0])?;
         finite("y", center[1])?;
         non_negative("radius_m", radius_m)?;
-        let aabb = Aabb::new(
-            Point::new(center[0] - radius_m, center[1] - radius_m),
-            Point::new(center[0] + radius_m, center[1] + radius_m),
-        );
-        let mut contacts: Vec<Contact> = self
-            .tree(known_only)
-            .intersect_aabb(&aabb)
-            .filter_map(|leaf| {
-                let obstacle = leaf as usize;
-                let (point, normal, distance) = closest_boundary_point(&self.obstacles[obstacle].polygon, center);
-                (distance <= radius_m).then_some(Contact { obstacle, point, normal, depth_m: radius_m - distance })
-            })
-            .collect();
+        let (min, max) = ([center[0] - radius_m, center[1] - radius_m], [center[0] + radius_m, center[1] + radius_m]);
+        let mut contacts = Vec::new();
+        self.tree(known_only).for_each_overlap(min, max, |obstacle| {
+            let (point, normal, distance) = closest_boundary_point(&self.obstacles[obstacle].polygon, center);
+            if distance <= radius_m {
+                contacts.push(Contact { obstacle, point, normal, depth_m: radius_m - distance });
+            }
+        });
         contacts.sort_by(|a, b| b.depth_m.total_cmp(&a.depth_m).then(a.obstacle.cmp(&b.obstacle)));
         Ok(contacts)
     }
