@@ -4,12 +4,12 @@
 //! map_server format ([`grid_map`], [`map_yaml`]), the run's random generator ([`rng`]) and the
 //! Nomad 200 sensor ring ([`nomad200`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
-pub mod bvh;
 pub mod error;
 pub mod geometry;
 pub mod grid_map;
 pub mod map_yaml;
 pub mod nomad200;
+pub mod ray_grid;
 pub mod rng;
 pub mod units;
 pub mod world;

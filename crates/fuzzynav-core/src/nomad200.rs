@@ -16,7 +16,6 @@
 //! heading, so two rings of 10 resolve a contact to 18°. A switch closes when an obstacle
 //! comes within `bumper_travel_m` of the body at a bearing in its arc.
 
-use crate::bvh::RayStack;
 use crate::error::{finite, non_negative, positive, Error, Result};
 use crate::rng::Rng;
 use crate::units::{degrees, inches};
@@ -194,14 +193,12 @@ impl Nomad200 {
             let (s, c) = phi.sin_cos();
             (phi, [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
         };
-        let mut stack = RayStack::default();
-        let mut nearest = |phi: f64, origin: [f64; 2], cone: f64, rays: usize, max: f64| {
-            ray_offsets(cone, rays)
-                .map(|off| {
-                    let (s, c) = (phi + off).sin_cos();
-                    world.cast_ray_unchecked(&mut stack, origin, [c, s], max, known_only)
-                })
-                .fold(max, f64::min)
+        // The nearest hit over a cone: each ray need only search up to the nearest hit so far.
+        let nearest = |phi: f64, origin: [f64; 2], cone: f64, rays: usize, max: f64| {
+            ray_offsets(cone, rays).fold(max, |nearest, off| {
+                let (s, c) = (phi + off).sin_cos();
+                world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
+            })
         };
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 

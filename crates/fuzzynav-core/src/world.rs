@@ -2,9 +2,9 @@
 //! robot's map) or unknown (only the simulator knows it).
 //!
 //! The geometry is exact: every obstacle is a parry2d [`ConvexPolygon`], and all of them sit
-//! under one bounding-volume hierarchy ([`crate::bvh::Bvh`]; a second one holds only the known
-//! obstacles, for `known_only` queries). Both trees are built lazily on the first query after
-//! an edit.
+//! under one acceleration structure, a uniform grid ([`crate::ray_grid::RayGrid`]; a second
+//! one holds only the known obstacles, for `known_only` queries). Both are built lazily on the
+//! first query after an edit.
 //!
 //! The arena is `[x_min, x_max] × [y_min, y_max]`; its four walls are boxes of
 //! [`WALL_THICKNESS_M`] just outside it, known, and always obstacles `0..4`.
@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::bvh::{Bvh, RayStack};
+use crate::ray_grid::RayGrid;
 
 use crate::error::{finite, non_negative, positive, Error, Result};
 use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, Vec2};
@@ -53,8 +53,8 @@ pub struct Contact {
 
 #[derive(Clone, Debug)]
 struct Index {
-    all: Bvh,
-    known: Bvh,
+    all: RayGrid,
+    known: RayGrid,
 }
 
 /// The arena, its walls and its obstacles.
@@ -152,11 +152,11 @@ impl World {
                     .filter(move |(_, o)| o.known || !known_only)
                     .map(|(i, o)| (i, &o.polygon))
             };
-            Index { all: Bvh::build(polygons(false)), known: Bvh::build(polygons(true)) }
+            Index { all: RayGrid::build(polygons(false)), known: RayGrid::build(polygons(true)) }
         })
     }
 
-    fn tree(&self, known_only: bool) -> &Bvh {
+    fn tree(&self, known_only: bool) -> &RayGrid {
         let index = self.index();
         if known_only {
             &index.known
@@ -172,18 +172,10 @@ impl World {
 
     /// Distance from `origin` along the unit vector `dir` to the nearest obstacle, or
     /// `max_range_m` when nothing is hit within it; 0 when `origin` is inside an obstacle.
-    /// Inputs are assumed valid (see [`World::cast_rays`] for the checked batch version);
-    /// `stack` is scratch space reused across calls.
+    /// Inputs are assumed valid (see [`World::cast_rays`] for the checked batch version).
     #[inline]
-    pub fn cast_ray_unchecked(
-        &self,
-        stack: &mut RayStack,
-        origin: Vec2,
-        dir: Vec2,
-        max_range_m: f64,
-        known_only: bool,
-    ) -> f64 {
-        self.tree(known_only).cast_ray(stack, origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
+    pub fn cast_ray_unchecked(&self, origin: Vec2, dir: Vec2, max_range_m: f64, known_only: bool) -> f64 {
+        self.tree(known_only).cast_ray(origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
     }
 
     /// Casts one ray per origin: `out[i]` is the distance from `origins[i]` in direction
@@ -228,10 +220,9 @@ impl World {
             return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
         }
         let tree = self.tree(known_only);
-        let mut stack = RayStack::default();
         for ((o, &a), slot) in origins.iter().zip(angles_rad).zip(out.iter_mut()) {
             let (s, c) = a.sin_cos();
-            *slot = tree.cast_ray(&mut stack, *o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
+            *slot = tree.cast_ray(*o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
         }
         Ok(())
     }

@@ -1,0 +1,392 @@
+//! The acceleration structure over a world's obstacles: a uniform grid of cells, each listing
+//! the obstacles whose bounding box overlaps it, walked by a 3-DDA-style traversal in the
+//! ray's order (Amanatides & Woo 1987).
+//!
+//! Why a grid: a 2-D world of sensor rays a few metres long through rooms of similar-sized
+//! obstacles is the grid's best case. A ray visits the handful of cells it crosses, in order,
+//! and stops as soon as the nearest hit so far lies before the next cell, with no tree descent
+//! and its unpredictable branches. Two hierarchies were built and measured first on the same
+//! benchmark (`benches/cast_rays.rs`, 200 obstacles): parry2d's `Bvh`, 1.8 M rays/s, and a
+//! flat SAH-built 2-D BVH, about 3 M rays/s; see `docs/decisions.md` for this one's figure.
+//!
+//! Exactness: cells only prune. Obstacles are listed in every cell their box, padded by
+//! [`PAD_M`], touches, so no rounding in the traversal can skip an obstacle the ray reaches;
+//! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
+
+use parry2d_f64::shape::ConvexPolygon;
+
+use crate::geometry::Vec2;
+
+/// Padding of obstacle boxes when they are listed in cells, relative to the world's scale.
+pub const PAD_M: f64 = 1e-9;
+
+/// Upper bound on the number of cells.
+const MAX_CELLS: usize = 1 << 22;
+
+/// Cells per obstacle the grid aims at (0.5 to 16 measured within noise of each other on the
+/// 200-obstacle benchmark; 1 was the fastest).
+const CELLS_PER_OBSTACLE: f64 = 1.0;
+
+/// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
+#[derive(Clone, Copy, Debug)]
+struct HalfPlane {
+    p: Vec2,
+    n: Vec2,
+}
+
+/// A uniform grid over a set of convex polygons, each identified by the caller's index.
+#[derive(Clone, Debug, Default)]
+pub struct RayGrid {
+    min: Vec2,
+    max: Vec2,
+    cell_m: f64,
+    inv_cell: f64,
+    cols: usize,
+    rows: usize,
+    /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
+    starts: Vec<u32>,
+    items: Vec<u32>,
+    /// Per primitive: the caller's index, its padded box, its span of `edges`.
+    ids: Vec<u32>,
+    boxes: Vec<(Vec2, Vec2)>,
+    spans: Vec<(u32, u32)>,
+    edges: Vec<HalfPlane>,
+}
+
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Entry distance of the ray into the box `[min, max]` within `[0, best]`, or infinity.
+#[inline(always)]
+fn box_entry(min: Vec2, max: Vec2, origin: Vec2, inv: Vec2, best: f64) -> f64 {
+    let (tx1, tx2) = ((min[0] - origin[0]) * inv[0], (max[0] - origin[0]) * inv[0]);
+    let (ty1, ty2) = ((min[1] - origin[1]) * inv[1], (max[1] - origin[1]) * inv[1]);
+    let t_in = fmax(fmax(fmin(tx1, tx2), fmin(ty1, ty2)), 0.0);
+    let t_out = fmin(fmin(fmax(tx1, tx2), fmax(ty1, ty2)), best);
+    if t_in <= t_out {
+        t_in
+    } else {
+        f64::INFINITY
+    }
+}
+
+impl RayGrid {
+    /// Builds the grid over `(index, polygon)` pairs.
+    pub fn build<'a>(polygons: impl IntoIterator<Item = (usize, &'a ConvexPolygon)>) -> RayGrid {
+        let mut grid = RayGrid::default();
+        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (id, polygon) in polygons {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            let start = grid.edges.len() as u32;
+            for (p, n) in polygon.points().iter().zip(polygon.normals()) {
+                lo = [lo[0].min(p.x), lo[1].min(p.y)];
+                hi = [hi[0].max(p.x), hi[1].max(p.y)];
+                grid.edges.push(HalfPlane { p: [p.x, p.y], n: [n.x, n.y] });
+            }
+            let scale = lo[0].abs().max(lo[1].abs()).max(hi[0].abs()).max(hi[1].abs()).max(1.0);
+            let pad = PAD_M * scale;
+            let (lo, hi) = ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad]);
+            min = [min[0].min(lo[0]), min[1].min(lo[1])];
+            max = [max[0].max(hi[0]), max[1].max(hi[1])];
+            grid.ids.push(id as u32);
+            grid.boxes.push((lo, hi));
+            grid.spans.push((start, grid.edges.len() as u32));
+        }
+        let n = grid.ids.len();
+        if n == 0 {
+            return grid;
+        }
+        let (w, h) = (max[0] - min[0], max[1] - min[1]);
+        let target = (CELLS_PER_OBSTACLE * n as f64).clamp(1.0, MAX_CELLS as f64);
+        let mut cell_m = (w * h / target).sqrt().max(w.max(h) / 4096.0);
+        if !(cell_m.is_finite() && cell_m > 0.0) {
+            cell_m = w.max(h).max(1e-6);
+        }
+        let cols = ((w / cell_m).ceil() as usize).clamp(1, 4096);
+        let rows = ((h / cell_m).ceil() as usize).clamp(1, 4096);
+        grid.min = min;
+        grid.cell_m = cell_m;
+        grid.inv_cell = 1.0 / cell_m;
+        grid.max = [min[0] + cols as f64 * cell_m, min[1] + rows as f64 * cell_m];
+        grid.max = [grid.max[0].max(max[0]), grid.max[1].max(max[1])];
+        grid.cols = cols;
+        grid.rows = rows;
+        // Counting sort of (cell, primitive) pairs into CSR form.
+        let mut counts = vec![0u32; cols * rows + 1];
+        for k in 0..n {
+            let (c0, c1, r0, r1) = grid.cell_range(grid.boxes[k].0, grid.boxes[k].1);
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    counts[r * cols + c + 1] += 1;
+                }
+            }
+        }
+        for i in 1..counts.len() {
+            counts[i] += counts[i - 1];
+        }
+        let mut fill = counts.clone();
+        grid.items = vec![0; counts[cols * rows] as usize];
+        for k in 0..n {
+            let (c0, c1, r0, r1) = grid.cell_range(grid.boxes[k].0, grid.boxes[k].1);
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    let slot = &mut fill[r * cols + c];
+                    grid.items[*slot as usize] = k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        grid.starts = counts;
+        grid
+    }
+
+    /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
+    fn cell_range(&self, lo: Vec2, hi: Vec2) -> (usize, usize, usize, usize) {
+        // Truncation of a non-negative value is its floor (and, unlike `f64::floor` on baseline
+        // x86-64, a single instruction).
+        let col = |x: f64| (fmax((x - self.min[0]) * self.inv_cell, 0.0) as usize).min(self.cols - 1);
+        let row = |y: f64| (fmax((y - self.min[1]) * self.inv_cell, 0.0) as usize).min(self.rows - 1);
+        (col(lo[0]), col(hi[0]), row(lo[1]), row(hi[1]))
+    }
+
+    /// Whether the grid holds no primitive.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// The exact entry distance of the ray into primitive `k`, at most `best`, or infinity.
+    #[inline(always)]
+    fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
+        let (start, end) = self.spans[k];
+        let mut t_enter = 0.0_f64;
+        let mut t_exit = best;
+        for h in &self.edges[start as usize..end as usize] {
+            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
+            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
+            if den == 0.0 {
+                if num < 0.0 {
+                    return f64::INFINITY;
+                }
+                continue;
+            }
+            let t = num / den;
+            if den < 0.0 {
+                t_enter = fmax(t_enter, t);
+            } else {
+                t_exit = fmin(t_exit, t);
+            }
+        }
+        if t_enter <= t_exit {
+            t_enter
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The nearest hit of the unit ray `origin + t·dir`, `t ∈ [0, max_t]`, as
+    /// `(caller's index, t)`; `t = 0` when the origin is inside a polygon.
+    #[inline]
+    pub fn cast_ray(&self, origin: Vec2, dir: Vec2, max_t: f64) -> Option<(usize, f64)> {
+        if self.ids.is_empty() {
+            return None;
+        }
+        // A zero component becomes a tiny one of the same sign in the box and cell tests only:
+        // they stay conservative and no 0·inf NaN can arise. The clip uses the true direction.
+        let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
+        let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
+        let t_start = box_entry(self.min, self.max, origin, inv, max_t);
+        if t_start == f64::INFINITY {
+            return None;
+        }
+        let p = [origin[0] + t_start * dir[0], origin[1] + t_start * dir[1]];
+        let (mut col, _, mut row, _) = self.cell_range(p, p);
+        let step_col = inv[0] >= 0.0;
+        let step_row = inv[1] >= 0.0;
+        let mut best = max_t;
+        let mut hit = u32::MAX;
+        // The last two primitives clipped: an obstacle spanning several cells is clipped once.
+        let mut recent = [u32::MAX; 2];
+        loop {
+            let cell = row * self.cols + col;
+            for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
+                if k == recent[0] || k == recent[1] {
+                    continue;
+                }
+                let (lo, hi) = self.boxes[k as usize];
+                if box_entry(lo, hi, origin, inv, best) == f64::INFINITY {
+                    continue;
+                }
+                recent = [k, recent[0]];
+                let t = self.clip(k as usize, origin, dir, best);
+                if t < best || (t == best && hit == u32::MAX) {
+                    best = t;
+                    hit = k;
+                }
+            }
+            // Where the ray leaves this cell, recomputed from the cell index (no drift).
+            let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
+            let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
+            let tx = (edge_x - origin[0]) * inv[0];
+            let ty = (edge_y - origin[1]) * inv[1];
+            if tx <= ty {
+                if tx > best {
+                    break;
+                }
+                if step_col {
+                    col += 1;
+                    if col == self.cols {
+                        break;
+                    }
+                } else if col == 0 {
+                    break;
+                } else {
+                    col -= 1;
+                }
+            } else {
+                if ty > best {
+                    break;
+                }
+                if step_row {
+                    row += 1;
+                    if row == self.rows {
+                        break;
+                    }
+                } else if row == 0 {
+                    break;
+                } else {
+                    row -= 1;
+                }
+            }
+        }
+        (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
+    }
+
+    /// Calls `visit` once with the caller's index of every primitive whose (padded) bounding
+    /// box overlaps the box `[min, max]`, in increasing order.
+    pub fn for_each_overlap(&self, min: Vec2, max: Vec2, mut visit: impl FnMut(usize)) {
+        if self.ids.is_empty()
+            || max[0] < self.min[0]
+            || max[1] < self.min[1]
+            || min[0] > self.max[0]
+            || min[1] > self.max[1]
+        {
+            return;
+        }
+        let (c0, c1, r0, r1) = self.cell_range(min, max);
+        let mut found: Vec<u32> = Vec::new();
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let cell = r * self.cols + c;
+                for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
+                    let (lo, hi) = self.boxes[k as usize];
+                    if !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1]) {
+                        found.push(self.ids[k as usize]);
+                    }
+                }
+            }
+        }
+        found.sort_unstable();
+        found.dedup();
+        for id in found {
+            visit(id as usize);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{box_polygon, convex_polygon, ray_polygon};
+    use crate::rng::Rng;
+
+    fn random_world(rng: &mut Rng, n: usize, extent: f64) -> Vec<ConvexPolygon> {
+        (0..n)
+            .map(|i| {
+                let (x, y) = (rng.uniform(0.0, extent), rng.uniform(0.0, extent));
+                if i % 3 == 0 {
+                    let r = rng.uniform(0.05, 1.5);
+                    let pts: Vec<Vec2> = (0..5)
+                        .map(|k| {
+                            let a = k as f64 * std::f64::consts::TAU / 5.0 + 0.3;
+                            [x + r * a.cos(), y + r * a.sin()]
+                        })
+                        .collect();
+                    convex_polygon("v", &pts).unwrap()
+                } else {
+                    // Boxes on a 0.25 m lattice, so rays run exactly along edges and cell lines.
+                    let (x, y) = ((x * 4.0).round() / 4.0, (y * 4.0).round() / 4.0);
+                    box_polygon(x, y, x + 0.25 * (1 + i % 7) as f64, y + 0.25 * (1 + i % 3) as f64).unwrap()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_a_linear_scan() {
+        let mut rng = Rng::new(3);
+        for (n, extent) in [(1, 5.0), (7, 10.0), (300, 50.0), (2000, 40.0)] {
+            let polys = random_world(&mut rng, n, extent);
+            let grid = RayGrid::build(polys.iter().enumerate());
+            for i in 0..5_000 {
+                let mut o = [rng.uniform(-5.0, extent + 5.0), rng.uniform(-5.0, extent + 5.0)];
+                let d = if i % 4 == 0 {
+                    // Axis-aligned rays from lattice points: along edges and cell lines.
+                    o = [(o[0] * 4.0).round() / 4.0, (o[1] * 4.0).round() / 4.0];
+                    [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]][i / 4 % 4]
+                } else {
+                    let a = rng.uniform(0.0, std::f64::consts::TAU);
+                    [a.cos(), a.sin()]
+                };
+                let expect = polys
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, p)| ray_polygon(p, o, d, 20.0).map(|t| (t, k)))
+                    .fold(f64::INFINITY, |acc, (t, _)| acc.min(t));
+                let got = grid.cast_ray(o, d, 20.0).map_or(f64::INFINITY, |h| h.1);
+                assert_eq!(got, expect, "n {n}, ray {i} from {o:?} dir {d:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn overlap_query_finds_exactly_the_overlapping_boxes() {
+        let mut rng = Rng::new(4);
+        let polys = random_world(&mut rng, 200, 20.0);
+        let grid = RayGrid::build(polys.iter().enumerate());
+        for _ in 0..500 {
+            let c = [rng.uniform(-2.0, 22.0), rng.uniform(-2.0, 22.0)];
+            let (min, max) = ([c[0] - 0.7, c[1] - 0.7], [c[0] + 0.7, c[1] + 0.7]);
+            let mut got = Vec::new();
+            grid.for_each_overlap(min, max, |i| got.push(i));
+            let expect: Vec<usize> = (0..polys.len())
+                .filter(|&k| {
+                    let (lo, hi) = grid.boxes[k];
+                    !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1])
+                })
+                .collect();
+            assert_eq!(got, expect);
+        }
+    }
+
+    #[test]
+    fn empty_grid_hits_nothing() {
+        let grid = RayGrid::build(std::iter::empty());
+        assert!(grid.is_empty());
+        assert_eq!(grid.cast_ray([0.0, 0.0], [1.0, 0.0], 5.0), None);
+    }
+}
