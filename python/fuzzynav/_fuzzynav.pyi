@@ -1,9 +1,25 @@
 """Type stub of the native module; mypy.stubtest keeps it honest."""
 
 import os
+from typing import final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "ConfigError",
+    "Contact",
+    "FuzzyNavError",
+    "GridMap",
+    "MapError",
+    "Nomad200",
+    "Obstacle",
+    "PlanningError",
+    "Rng",
+    "Scan",
+    "World",
+    "__version__",
+]
 
 __version__: str
 
@@ -12,6 +28,7 @@ class ConfigError(FuzzyNavError): ...
 class MapError(FuzzyNavError): ...
 class PlanningError(FuzzyNavError): ...
 
+@final
 class Contact:
     @property
     def obstacle(self) -> int: ...
@@ -22,6 +39,7 @@ class Contact:
     @property
     def depth_m(self) -> float: ...
 
+@final
 class Obstacle:
     @property
     def vertices(self) -> NDArray[np.float64]: ...
@@ -30,6 +48,7 @@ class Obstacle:
     @property
     def wall(self) -> bool: ...
 
+@final
 class GridMap:
     def __new__(cls, occupancy: ArrayLike, cell_m: float, origin: ArrayLike | None = None) -> GridMap: ...
     @staticmethod
@@ -57,8 +76,9 @@ class GridMap:
     def height_m(self) -> float: ...
     def world_to_cell(self, x: float, y: float) -> tuple[int, int] | None: ...
     def cell_to_world(self, row: int, col: int) -> tuple[float, float]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class World:
     def __new__(cls, width_m: float, height_m: float) -> World: ...
     @staticmethod
@@ -74,10 +94,15 @@ class World:
         self, origins: ArrayLike, angles_rad: ArrayLike, max_range_m: float, known_only: bool = False
     ) -> NDArray[np.float64]: ...
     def collides_disk(self, x: float, y: float, radius_m: float, known_only: bool = False) -> bool: ...
-    def contact_disk(self, x: float, y: float, radius_m: float, known_only: bool = False) -> Contact | None: ...
-    def contacts_disk(self, x: float, y: float, radius_m: float, known_only: bool = False) -> list[Contact]: ...
+    def contact_disk(
+        self, x: float, y: float, radius_m: float, known_only: bool = False
+    ) -> Contact | None: ...
+    def contacts_disk(
+        self, x: float, y: float, radius_m: float, known_only: bool = False
+    ) -> list[Contact]: ...
     def rasterize(self, cell_m: float = 0.1, known_only: bool = True) -> GridMap: ...
 
+@final
 class Rng:
     def __new__(cls, seed: int, stream: int | None = None) -> Rng: ...
     @property
@@ -89,6 +114,7 @@ class Rng:
     def normal(self, mean: float = 0.0, std: float = 1.0) -> float: ...
     def integers(self, low: int, high: int) -> int: ...
 
+@final
 class Scan:
     @property
     def sonar_m(self) -> NDArray[np.float64]: ...
@@ -97,6 +123,7 @@ class Scan:
     @property
     def bumper(self) -> NDArray[np.bool_]: ...
 
+@final
 class Nomad200:
     def __new__(
         cls,

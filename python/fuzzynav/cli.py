@@ -29,12 +29,18 @@ def main() -> None:
 @app.command()
 def demo(
     seed: Annotated[int, typer.Option(help="Seed of the run: the same seed gives the same readings.")] = 0,
-    x: Annotated[float, typer.Option(help="Robot x in metres (world frame, origin lower-left).")] = DEFAULT_POSE[0],
+    x: Annotated[
+        float, typer.Option(help="Robot x in metres (world frame, origin lower-left).")
+    ] = DEFAULT_POSE[0],
     y: Annotated[float, typer.Option(help="Robot y in metres.")] = DEFAULT_POSE[1],
-    theta_deg: Annotated[float, typer.Option(help="Robot heading in degrees, counter-clockwise from +x.")] = 0.0,
+    theta_deg: Annotated[
+        float, typer.Option(help="Robot heading in degrees, counter-clockwise from +x.")
+    ] = 0.0,
     map_path: Annotated[
         Path | None,
-        typer.Option("--map", help="Simulate a ROS map_server map (YAML + PGM/PNG) instead of the demo room."),
+        typer.Option(
+            "--map", help="Simulate a ROS map_server map (YAML + PGM/PNG) instead of the demo room."
+        ),
     ] = None,
 ) -> None:
     """Take one Nomad 200 scan in the demo room (or a map file) and print it.
