@@ -57,12 +57,17 @@ impl Error {
     }
 }
 
+/// A float as messages show it: shortest round-trip form, `1e300` rather than 301 digits.
+pub fn show(value: f64) -> String {
+    format!("{value:?}")
+}
+
 /// `value` if it is finite, else a [`Error::Config`] naming `field`.
 pub fn finite(field: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Error::config(field, value, "must be finite"))
+        Err(Error::config(field, show(value), "must be finite"))
     }
 }
 
@@ -71,7 +76,7 @@ pub fn positive(field: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::config(field, value, "must be finite and > 0"))
+        Err(Error::config(field, show(value), "must be finite and > 0"))
     }
 }
 
@@ -80,7 +85,16 @@ pub fn non_negative(field: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(Error::config(field, value, "must be finite and >= 0"))
+        Err(Error::config(field, show(value), "must be finite and >= 0"))
+    }
+}
+
+/// `value` if it is finite and within `±limit`, else a [`Error::Config`] naming `field`.
+pub fn bounded(field: &str, value: f64, limit: f64) -> Result<f64> {
+    if value.is_finite() && value.abs() <= limit {
+        Ok(value)
+    } else {
+        Err(Error::config(field, show(value), format!("must be finite and within ±{}", show(limit))))
     }
 }
 

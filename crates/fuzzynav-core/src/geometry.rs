@@ -6,7 +6,7 @@
 //! against each edge's half-plane (Cyrus–Beck) and project points onto each edge segment. The
 //! results are exact up to one floating-point rounding per operation.
 
-use crate::error::{Error, Result};
+use crate::error::{show, Error, Result};
 use parry2d_f64::math::Point;
 use parry2d_f64::shape::ConvexPolygon;
 
@@ -32,7 +32,11 @@ pub fn convex_polygon(field: &str, vertices: &[Vec2]) -> Result<ConvexPolygon> {
         return Err(Error::config(field, format!("{n} vertices"), "a polygon needs at least 3 vertices"));
     }
     if let Some(v) = vertices.iter().find(|v| !(v[0].is_finite() && v[1].is_finite())) {
-        return Err(Error::config(field, format!("[{}, {}]", v[0], v[1]), "vertex coordinates must be finite"));
+        return Err(Error::config(
+            field,
+            format!("[{}, {}]", show(v[0]), show(v[1])),
+            "vertex coordinates must be finite",
+        ));
     }
     let area2: f64 = (0..n)
         .map(|i| {
@@ -50,7 +54,7 @@ pub fn convex_polygon(field: &str, vertices: &[Vec2]) -> Result<ConvexPolygon> {
         if turn * sign <= 0.0 {
             return Err(Error::config(
                 field,
-                format!("vertex {} = [{}, {}]", (i + 1) % n, b[0], b[1]),
+                format!("vertex {} = [{}, {}]", (i + 1) % n, show(b[0]), show(b[1])),
                 "the polygon must be strictly convex (no reflex, collinear or repeated vertices)",
             ));
         }
@@ -84,10 +88,10 @@ pub fn box_polygon(x0: f64, y0: f64, x1: f64, y1: f64) -> Result<ConvexPolygon> 
         crate::error::finite(field, v)?;
     }
     if x0 == x1 {
-        return Err(Error::config("x1", x1, format!("the box has zero width (x0 = {x0})")));
+        return Err(Error::config("x1", show(x1), format!("the box has zero width (x0 = {})", show(x0))));
     }
     if y0 == y1 {
-        return Err(Error::config("y1", y1, format!("the box has zero height (y0 = {y0})")));
+        return Err(Error::config("y1", show(y1), format!("the box has zero height (y0 = {})", show(y0))));
     }
     let (xa, xb) = (x0.min(x1), x0.max(x1));
     let (ya, yb) = (y0.min(y1), y0.max(y1));
@@ -136,28 +140,44 @@ pub fn closest_boundary_point(poly: &ConvexPolygon, q: Vec2) -> (Vec2, Vec2, f64
     let normals = poly.normals();
     let n = pts.len();
     let mut inside = true;
-    let mut best = (0, 0.0, [0.0, 0.0], f64::INFINITY); // (edge, s, point, distance)
+    // (edge, projection lies strictly inside the edge, point, distance)
+    let mut best = (0, false, [0.0, 0.0], f64::INFINITY);
     for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        if normals[i].x * (q[0] - a.x) + normals[i].y * (q[1] - a.y) > 0.0 {
+        let (a, b, nrm) = (pts[i], pts[(i + 1) % n], normals[i]);
+        let (qx, qy) = (q[0] - a.x, q[1] - a.y);
+        let side = nrm.x * qx + nrm.y * qy;
+        if side > 0.0 {
             inside = false;
         }
         let (ex, ey) = (b.x - a.x, b.y - a.y);
-        let s = (((q[0] - a.x) * ex + (q[1] - a.y) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
-        let c = [a.x + s * ex, a.y + s * ey];
-        let d = (q[0] - c[0]).hypot(q[1] - c[1]);
-        if d < best.3 {
-            best = (i, s, c, d);
+        let (dot, len2) = (qx * ex + qy * ey, ex * ex + ey * ey);
+        // Classify by the dot product's sign, not by a quotient that can underflow to 0.
+        let (c, interior, d) = if dot <= 0.0 {
+            ([a.x, a.y], false, qx.hypot(qy))
+        } else if dot >= len2 {
+            ([b.x, b.y], false, (q[0] - b.x).hypot(q[1] - b.y))
+        } else {
+            let s = dot / len2;
+            ([a.x + s * ex, a.y + s * ey], true, side.abs())
+        };
+        // On a tie (a vertex and the edge beside it, equal after rounding) the edge wins.
+        if d < best.3 || (d == best.3 && interior && !best.1) {
+            best = (i, interior, c, d);
         }
     }
-    let (edge, s, c, d) = best;
+    let (edge, interior, c, d) = best;
     let edge_normal = [normals[edge].x, normals[edge].y];
     if inside {
         (c, edge_normal, -d)
-    } else if s > 0.0 && s < 1.0 || d == 0.0 {
+    } else if interior || d == 0.0 {
         (c, edge_normal, d)
     } else {
-        (c, [(q[0] - c[0]) / d, (q[1] - c[1]) / d], d)
+        // Scale first: a subnormal offset's hypot rounds too coarsely to normalise by.
+        let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
+        let m = dx.abs().max(dy.abs());
+        let (sx, sy) = (dx / m, dy / m);
+        let len = sx.hypot(sy);
+        (c, [sx / len, sy / len], d)
     }
 }
 

@@ -56,9 +56,16 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
-    /// A uniform draw in `[low, high)`.
+    /// A uniform draw in `[low, high)` (`low` when they are equal). Exact at the ends: the
+    /// blend never overflows, even for `[-f64::MAX, f64::MAX]`, and never rounds up to `high`.
     pub fn uniform(&mut self, low: f64, high: f64) -> f64 {
-        low + (high - low) * self.uniform01()
+        let u = self.uniform01();
+        let v = low * (1.0 - u) + high * u;
+        if v >= high {
+            high.next_down().max(low)
+        } else {
+            v.max(low)
+        }
     }
 
     /// A standard normal draw, N(0, 1).

@@ -15,7 +15,7 @@ use parry2d_f64::shape::ConvexPolygon;
 
 use crate::ray_grid::RayGrid;
 
-use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::error::{bounded, finite, non_negative, positive, show, Error, Result};
 use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, Vec2};
 use crate::grid_map::GridMap;
 
@@ -24,6 +24,11 @@ pub const WALL_THICKNESS_M: f64 = 0.1;
 
 /// The number of boundary walls; obstacles `0..WALL_COUNT` are the walls.
 pub const WALL_COUNT: usize = 4;
+
+/// Largest coordinate magnitude a world accepts (1000 km). Far beyond any building, and small
+/// enough that 0.1 m walls and the 1e-9 m padding of the acceleration grid keep their meaning
+/// in f64.
+pub const MAX_COORDINATE_M: f64 = 1e6;
 
 /// One obstacle: an exact convex polygon and whether the robot's map knows it.
 #[derive(Clone, Debug)]
@@ -76,13 +81,15 @@ impl World {
     pub fn new(width_m: f64, height_m: f64) -> Result<Self> {
         positive("width_m", width_m)?;
         positive("height_m", height_m)?;
+        bounded("width_m", width_m, MAX_COORDINATE_M)?;
+        bounded("height_m", height_m, MAX_COORDINATE_M)?;
         Self::with_bounds(0.0, 0.0, width_m, height_m)
     }
 
     /// An empty arena `[x_min, x_max] × [y_min, y_max]`.
     pub fn with_bounds(x_min: f64, y_min: f64, x_max: f64, y_max: f64) -> Result<Self> {
         for (field, v) in [("x_min", x_min), ("y_min", y_min), ("x_max", x_max), ("y_max", y_max)] {
-            finite(field, v)?;
+            bounded(field, v, MAX_COORDINATE_M)?;
         }
         if x_max <= x_min {
             return Err(Error::config("x_max", x_max, format!("must exceed x_min = {x_min}")));
@@ -127,12 +134,26 @@ impl World {
 
     /// Adds the axis-aligned box with corners `(x0, y0)`, `(x1, y1)`; returns its index.
     pub fn add_box(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, known: bool) -> Result<usize> {
+        for (field, v) in [("x0", x0), ("y0", y0), ("x1", x1), ("y1", y1)] {
+            bounded(field, v, MAX_COORDINATE_M)?;
+        }
         let polygon = box_polygon(x0, y0, x1, y1)?;
         Ok(self.push(polygon, known))
     }
 
     /// Adds a convex polygon (vertices in either orientation); returns its index.
     pub fn add_polygon(&mut self, vertices: &[Vec2], known: bool) -> Result<usize> {
+        if let Some((i, v)) = vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v[0].abs() <= MAX_COORDINATE_M && v[1].abs() <= MAX_COORDINATE_M))
+        {
+            return Err(Error::config(
+                format!("vertices[{i}]"),
+                format!("[{}, {}]", show(v[0]), show(v[1])),
+                format!("coordinates must be finite and within ±{}", show(MAX_COORDINATE_M)),
+            ));
+        }
         let polygon = convex_polygon("vertices", vertices)?;
         Ok(self.push(polygon, known))
     }

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 
 use crate::detach::detach;
 use crate::errors::{config_error, OrRaise};
-use crate::input::{bool_array, f64_array, finite, i8_array, short_repr};
+use crate::input::{bool_array, f64_array, finite, grid_shape, i8_array, short_repr, usize_arg};
 
 /// An occupancy grid: row 0 at the bottom, ROS values (-1 unknown, 0 free .. 100 occupied).
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
@@ -42,7 +42,7 @@ impl GridMap {
     #[pyo3(signature = (occupancy, cell_m, origin = None))]
     fn new(occupancy: &Bound<'_, PyAny>, cell_m: f64, origin: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let arr = i8_array(occupancy, "occupancy", &[None, None])?;
-        let (rows, cols) = (arr.shape()[0], arr.shape()[1]);
+        let (rows, cols) = grid_shape("occupancy", arr.shape())?;
         let origin = origin.map(origin_arg).transpose()?.unwrap_or([0.0, 0.0]);
         Ok(GridMap { inner: CoreGridMap::new(rows, cols, cell_m, origin, arr.as_slice()?.to_vec()).or_raise()? })
     }
@@ -52,7 +52,7 @@ impl GridMap {
     #[pyo3(signature = (occupied, cell_m, origin = None))]
     fn from_occupied(occupied: &Bound<'_, PyAny>, cell_m: f64, origin: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let arr = bool_array(occupied, "occupied", &[None, None])?;
-        let (rows, cols) = (arr.shape()[0], arr.shape()[1]);
+        let (rows, cols) = grid_shape("occupied", arr.shape())?;
         let origin = origin.map(origin_arg).transpose()?.unwrap_or([0.0, 0.0]);
         Ok(GridMap { inner: CoreGridMap::from_occupied(rows, cols, cell_m, origin, arr.as_slice()?).or_raise()? })
     }
@@ -139,7 +139,8 @@ impl GridMap {
     }
 
     /// The world position (x, y) of the centre of cell (row, col).
-    fn cell_to_world(&self, row: usize, col: usize) -> PyResult<(f64, f64)> {
+    fn cell_to_world(&self, row: &Bound<'_, PyAny>, col: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let (row, col) = (usize_arg(row, "row")?, usize_arg(col, "col")?);
         if row >= self.inner.rows() {
             return Err(config_error("row", row, &format!("must be < rows = {}", self.inner.rows())));
         }

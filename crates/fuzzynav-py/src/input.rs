@@ -71,24 +71,36 @@ pub fn i8_array<'py>(
     let arr = match obj.cast::<PyArrayDyn<i8>>() {
         Ok(a) if a.is_c_contiguous() => a.clone(),
         _ => {
-            let wide = asarray(obj, field, "iu", "int64")?;
             let np = obj.py().import("numpy")?;
-            let (lo, hi): (i64, i64) = if wide.getattr("size")?.extract::<usize>()? == 0 {
-                (0, 0)
-            } else {
-                (np.call_method1("min", (&wide,))?.extract()?, np.call_method1("max", (&wide,))?.extract()?)
-            };
-            if lo < -128 || hi > 127 {
-                let v = if lo < -128 { lo } else { hi };
-                return Err(config_error(field, format!("value {v}"), "does not fit int8 (occupancy is -1..=100)"));
+            let raw = np
+                .call_method1("asarray", (obj,))
+                .map_err(|e| config_error(field, short_repr(obj), &format!("not an array ({e})")))?;
+            let kind: String = raw.getattr("dtype")?.getattr("kind")?.extract()?;
+            if !"iu".contains(kind.as_str()) {
+                let name: String = raw.getattr("dtype")?.str()?.extract()?;
+                return Err(config_error(field, format!("array of dtype {name}"), "expected an integer array"));
             }
-            np.call_method1("ascontiguousarray", (wide, "int8"))?.cast_into::<PyArrayDyn<i8>>()?
+            if raw.getattr("size")?.extract::<usize>()? > 0 {
+                // Python ints: exact whatever the dtype (a uint64 maximum would wrap in int64).
+                for end in ["min", "max"] {
+                    let v: i128 = raw.call_method0(end)?.call_method0("item")?.extract()?;
+                    if !(-128..=127).contains(&v) {
+                        return Err(config_error(
+                            field,
+                            format!("value {v}"),
+                            "does not fit int8 (occupancy is -1..=100)",
+                        ));
+                    }
+                }
+            }
+            np.call_method1("ascontiguousarray", (raw, "int8"))?.cast_into::<PyArrayDyn<i8>>()?
         }
     };
     check_shape(field, arr.shape(), shape)?;
     Ok(arr.readonly())
 }
 
+/// Checks an array's rank and fixed dimensions.
 fn check_shape(field: &str, got: &[usize], want: &[Option<usize>]) -> PyResult<()> {
     let ok = got.len() == want.len() && got.iter().zip(want).all(|(g, w)| w.is_none_or(|w| w == *g));
     if ok {
@@ -104,12 +116,55 @@ pub fn finite(field: &str, value: f64) -> PyResult<f64> {
     fuzzynav_core::error::finite(field, value).map_err(crate::errors::to_py_err)
 }
 
-/// An integer in `0..2**64`; `ConfigError` naming `field` otherwise.
-pub fn u64_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<u64> {
+/// A Python `int` in `[lo, hi]`: `TypeError` naming `field` for another type (`bool`
+/// included), `ConfigError` for an int out of range (pyo3's own conversion would raise
+/// `OverflowError` for a negative count).
+fn int_in(obj: &Bound<'_, PyAny>, field: &str, lo: i128, hi: i128, range: &str) -> PyResult<i128> {
     if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.is_instance_of::<pyo3::types::PyInt>() {
-        return Err(config_error(field, short_repr(obj), "expected an integer"));
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{field}: expected an integer, got {}",
+            short_repr(obj)
+        )));
     }
-    obj.extract().map_err(|_| config_error(field, short_repr(obj), "must be an integer in [0, 2**64)"))
+    match obj.extract::<i128>() {
+        Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(config_error(field, short_repr(obj), &format!("must be an integer in {range}"))),
+    }
+}
+
+/// An integer in `[0, 2**64)`.
+pub fn u64_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<u64> {
+    Ok(int_in(obj, field, 0, u64::MAX as i128, "[0, 2**64)")? as u64)
+}
+
+/// An integer in `[-2**63, 2**63)`.
+pub fn i64_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<i64> {
+    Ok(int_in(obj, field, i64::MIN as i128, i64::MAX as i128, "[-2**63, 2**63)")? as i64)
+}
+
+/// A non-negative index or count.
+pub fn usize_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<usize> {
+    Ok(int_in(obj, field, 0, u32::MAX as i128, "[0, 2**32)")? as usize)
+}
+
+/// Conversion of a keyword argument, naming it in the error.
+pub trait FromArg: Sized {
+    /// The value of argument `field`.
+    fn from_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Self>;
+}
+
+impl FromArg for f64 {
+    fn from_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Self> {
+        obj.extract::<f64>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!("{field}: expected a number, got {}", short_repr(obj)))
+        })
+    }
+}
+
+impl FromArg for usize {
+    fn from_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Self> {
+        usize_arg(obj, field)
+    }
 }
 
 /// A pose `(x, y, theta)`: any sequence or array of three finite numbers.
@@ -123,4 +178,16 @@ pub fn pose_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 3]> {
         }
     }
     Ok([s[0], s[1], s[2]])
+}
+
+/// Rows and columns of a 2-D grid array, both at least 1.
+pub fn grid_shape(field: &str, shape: &[usize]) -> PyResult<(usize, usize)> {
+    match shape {
+        [rows, cols] if *rows > 0 && *cols > 0 => Ok((*rows, *cols)),
+        _ => Err(config_error(
+            field,
+            format!("array of shape {shape:?}"),
+            "a grid needs at least one row and one column",
+        )),
+    }
 }

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 
 use crate::detach::detach;
 use crate::errors::OrRaise;
-use crate::input::pose_arg;
+use crate::input::{pose_arg, FromArg};
 use crate::rng::Rng;
 use crate::world::World;
 
@@ -48,9 +48,14 @@ macro_rules! nomad200_class {
             #[new]
             #[pyo3(signature = (*, $($field = None),*))]
             #[allow(clippy::too_many_arguments)]
-            fn new($($field: Option<$ty>),*) -> PyResult<Self> {
+            fn new($($field: Option<&Bound<'_, PyAny>>),*) -> PyResult<Self> {
                 let d = CoreNomad200::default();
-                let inner = CoreNomad200 { $($field: $field.unwrap_or(d.$field)),* };
+                let inner = CoreNomad200 {
+                    $($field: match $field {
+                        Some(v) => <$ty as FromArg>::from_arg(v, stringify!($field))?,
+                        None => d.$field,
+                    }),*
+                };
                 inner.validate().or_raise()?;
                 Ok(Nomad200 { inner })
             }

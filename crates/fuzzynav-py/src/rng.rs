@@ -4,7 +4,7 @@ use fuzzynav_core::rng::Rng as CoreRng;
 use pyo3::prelude::*;
 
 use crate::errors::config_error;
-use crate::input::{finite, u64_arg};
+use crate::input::{finite, i64_arg, u64_arg};
 
 /// A seeded PCG-64 generator; `Rng(seed, stream)` gives the same bits on every machine.
 #[pyclass(module = "fuzzynav._fuzzynav")]
@@ -62,7 +62,8 @@ impl Rng {
     }
 
     /// A uniform integer in [low, high).
-    fn integers(&mut self, low: i64, high: i64) -> PyResult<i64> {
+    fn integers(&mut self, low: &Bound<'_, PyAny>, high: &Bound<'_, PyAny>) -> PyResult<i64> {
+        let (low, high) = (i64_arg(low, "low")?, i64_arg(high, "high")?);
         if high <= low {
             return Err(config_error("high", high, &format!("must be > low = {low}")));
         }
