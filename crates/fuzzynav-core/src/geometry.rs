@@ -105,29 +105,40 @@ pub fn box_polygon(x0: f64, y0: f64, x1: f64, y1: f64) -> Result<ConvexPolygon> 
 /// closed sets.
 #[inline]
 pub fn ray_polygon(poly: &ConvexPolygon, origin: Vec2, dir: Vec2, max_t: f64) -> Option<f64> {
+    ray_half_planes(poly.points().iter().zip(poly.normals()).map(|(p, n)| ([p.x, p.y], [n.x, n.y])), origin, dir, max_t)
+}
+
+/// [`ray_polygon`] on a convex polygon given as the half-planes `n·(x − p) ≤ 0` of its edges,
+/// `(p, n)` pairs (Cyrus–Beck clipping): the largest entry and smallest exit distance over the
+/// edges bound the part of the ray inside.
+#[inline(always)]
+pub fn ray_half_planes(
+    half_planes: impl IntoIterator<Item = (Vec2, Vec2)>,
+    origin: Vec2,
+    dir: Vec2,
+    max_t: f64,
+) -> Option<f64> {
     let mut t_enter = 0.0_f64;
     let mut t_exit = max_t;
-    for (p, n) in poly.points().iter().zip(poly.normals()) {
-        // Half-plane n·x <= n·p. `num` >= 0 when the origin lies inside it.
-        let num = n.x * (p.x - origin[0]) + n.y * (p.y - origin[1]);
-        let den = n.x * dir[0] + n.y * dir[1];
+    for (p, n) in half_planes {
+        // `num` >= 0 when the origin lies inside the half-plane.
+        let num = n[0] * (p[0] - origin[0]) + n[1] * (p[1] - origin[1]);
+        let den = n[0] * dir[0] + n[1] * dir[1];
         if den == 0.0 {
             if num < 0.0 {
                 return None;
             }
+            continue;
+        }
+        // Finite: den != 0 and num is finite, so no NaN reaches the comparisons.
+        let t = num / den;
+        if den < 0.0 {
+            t_enter = if t > t_enter { t } else { t_enter };
         } else {
-            let t = num / den;
-            if den < 0.0 {
-                t_enter = t_enter.max(t);
-            } else {
-                t_exit = t_exit.min(t);
-            }
-            if t_enter > t_exit {
-                return None;
-            }
+            t_exit = if t < t_exit { t } else { t_exit };
         }
     }
-    Some(t_enter)
+    (t_enter <= t_exit).then_some(t_enter)
 }
 
 /// The point of the polygon's boundary nearest to `q`, the outward unit normal there, and the

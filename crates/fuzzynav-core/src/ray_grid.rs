@@ -15,7 +15,7 @@
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::geometry::Vec2;
+use crate::geometry::{ray_half_planes, Vec2};
 
 /// Padding of obstacle boxes when they are listed in cells, relative to the world's scale.
 pub const PAD_M: f64 = 1e-9;
@@ -173,29 +173,8 @@ impl RayGrid {
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let (start, end) = self.spans[k];
-        let mut t_enter = 0.0_f64;
-        let mut t_exit = best;
-        for h in &self.edges[start as usize..end as usize] {
-            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
-            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
-            if den == 0.0 {
-                if num < 0.0 {
-                    return f64::INFINITY;
-                }
-                continue;
-            }
-            let t = num / den;
-            if den < 0.0 {
-                t_enter = fmax(t_enter, t);
-            } else {
-                t_exit = fmin(t_exit, t);
-            }
-        }
-        if t_enter <= t_exit {
-            t_enter
-        } else {
-            f64::INFINITY
-        }
+        let half_planes = self.edges[start as usize..end as usize].iter().map(|h| (h.p, h.n));
+        ray_half_planes(half_planes, origin, dir, best).unwrap_or(f64::INFINITY)
     }
 
     /// The nearest hit of the unit ray `origin + t·dir`, `t ∈ [0, max_t]`, as
