@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from fuzzynav._fuzzynav import FuzzyNavError
 from fuzzynav.demo import DEFAULT_POSE, run_demo
 
 app = typer.Typer(
@@ -49,7 +50,11 @@ def demo(
     is what the robot's map (known obstacles only, no noise) says the sonar should read: where
     the two differ, the robot is seeing something its map does not have.
     """
-    result = run_demo(seed=seed, pose=(x, y, math.radians(theta_deg)), map_path=map_path)
+    try:
+        result = run_demo(seed=seed, pose=(x, y, math.radians(theta_deg)), map_path=map_path)
+    except FuzzyNavError as error:
+        Console(stderr=True).print(f"[bold red]error:[/] {type(error).__name__}: {error}")
+        raise typer.Exit(code=2) from error
     table = Table(title=f"Nomad 200 at ({x:.2f} m, {y:.2f} m, {theta_deg:.1f} deg), seed {seed}")
     for column in ("sensor", "bearing deg", "sonar m", "predicted m", "IR m"):
         table.add_column(column, justify="right")

@@ -20,7 +20,16 @@ fn asarray<'py>(obj: &Bound<'py, PyAny>, field: &str, kinds: &str, dtype: &str) 
         let name: String = arr.getattr("dtype")?.str()?.extract()?;
         return Err(config_error(field, format!("array of dtype {name}"), &format!("expected a {dtype} array")));
     }
-    np.call_method1("ascontiguousarray", (arr, dtype))
+    c_contiguous(&np, &arr, dtype)
+}
+
+/// `numpy.asarray(arr, dtype, order="C")`: unlike `ascontiguousarray` it keeps a 0-d array
+/// 0-d, so a scalar where an array is meant fails the shape check instead of passing as (1,).
+fn c_contiguous<'py>(np: &Bound<'py, PyModule>, arr: &Bound<'py, PyAny>, dtype: &str) -> PyResult<Bound<'py, PyAny>> {
+    let kwargs = pyo3::types::PyDict::new(np.py());
+    kwargs.set_item("dtype", dtype)?;
+    kwargs.set_item("order", "C")?;
+    np.call_method("asarray", (arr,), Some(&kwargs))
 }
 
 /// A short rendering of a Python value for messages.
@@ -93,7 +102,7 @@ pub fn i8_array<'py>(
                     }
                 }
             }
-            np.call_method1("ascontiguousarray", (raw, "int8"))?.cast_into::<PyArrayDyn<i8>>()?
+            c_contiguous(&np, &raw, "int8")?.cast_into::<PyArrayDyn<i8>>()?
         }
     };
     check_shape(field, arr.shape(), shape)?;

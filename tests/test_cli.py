@@ -1,0 +1,120 @@
+"""The `fuzzynav` command line, through typer's CliRunner."""
+
+import os
+import re
+from pathlib import Path
+
+import pytest
+from fuzzynav.cli import app
+from typer.testing import CliRunner
+
+ROW = re.compile(
+    r"^\W*(\d+)\s*\W\s*(\d+\.\d)\s*\W\s*(\d+\.\d{3})\s*\W\s*(\d+\.\d{3})\s*\W\s*(\d+\.\d{3})\W*$"
+)
+
+
+def depot_yaml() -> Path:
+    env = os.environ.get("FUZZYNAV_SHARED")
+    root = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
+    return root / "maps" / "depot" / "depot.yaml"
+
+
+@pytest.fixture
+def runner() -> CliRunner:
+    return CliRunner()
+
+
+def sensor_rows(output: str) -> list[tuple[int, float, float, float, float]]:
+    rows = []
+    for line in output.splitlines():
+        m = ROW.match(line)
+        if m:
+            i, bearing, sonar, predicted, ir = m.groups()
+            rows.append((int(i), float(bearing), float(sonar), float(predicted), float(ir)))
+    return rows
+
+
+def test_help_lists_demo(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["--help"])
+    assert result.exit_code == 0, result.output
+    assert "demo" in result.output
+    assert "Nomad 200" in result.output
+
+
+def test_no_arguments_shows_help(runner: CliRunner) -> None:
+    result = runner.invoke(app, [])
+    assert "demo" in result.output
+    assert "Usage" in result.output
+
+
+def test_demo_help_explains_options(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["demo", "--help"])
+    assert result.exit_code == 0, result.output
+    for option in ("--seed", "--x", "--y", "--theta-deg", "--map"):
+        assert option in result.output, option
+    assert "same seed" in result.output
+    assert "map_server" in result.output
+
+
+def test_demo_prints_16_sensor_rows_and_a_bumper_line(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["demo"])
+    assert result.exit_code == 0, result.output
+    rows = sensor_rows(result.output)
+    assert [r[0] for r in rows] == list(range(16))
+    assert [r[1] for r in rows] == [i * 22.5 for i in range(16)]
+    for _, _, sonar, predicted, ir in rows:
+        assert 0.431 <= sonar <= 6.477
+        assert 0.431 <= predicted <= 6.477
+        assert 0.0 <= ir <= 0.915
+    bumper = [line for line in result.output.splitlines() if line.startswith("bumper switches closed:")]
+    assert bumper == ["bumper switches closed: none"]
+    assert "8 obstacles (4 walls)" in result.output
+
+
+def test_demo_sees_the_unknown_box_its_map_does_not_have(runner: CliRunner) -> None:
+    # The unknown box is 0.775 m ahead of sensor 0 at the default pose; the map predicts the wall.
+    rows = sensor_rows(runner.invoke(app, ["demo"]).output)
+    _, _, sonar, predicted, ir = rows[0]
+    assert abs(sonar - 0.775) < 0.1
+    assert predicted > 5.0
+    assert abs(ir - 0.775) < 0.05
+
+
+def test_same_seed_same_output_different_seed_different_output(runner: CliRunner) -> None:
+    a = runner.invoke(app, ["demo", "--seed", "1"])
+    b = runner.invoke(app, ["demo", "--seed", "1"])
+    c = runner.invoke(app, ["demo", "--seed", "2"])
+    assert a.exit_code == b.exit_code == c.exit_code == 0
+    assert a.output == b.output
+    assert sensor_rows(a.output) != sensor_rows(c.output)
+    # Only the noisy columns change with the seed.
+    assert [r[3] for r in sensor_rows(a.output)] == [r[3] for r in sensor_rows(c.output)]
+
+
+def test_demo_on_a_map_file(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["demo", "--map", str(depot_yaml()), "--x", "2", "--y", "2"])
+    assert result.exit_code == 0, result.output
+    assert len(sensor_rows(result.output)) == 16
+    assert "bumper switches closed:" in result.output
+    assert "(2.00 m, 2.00 m" in result.output
+
+
+def test_demo_pose_options(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["demo", "--x", "3", "--y", "2.5", "--theta-deg", "90"])
+    assert result.exit_code == 0, result.output
+    assert "(3.00 m, 2.50 m, 90.0 deg)" in result.output
+    assert len(sensor_rows(result.output)) == 16
+
+
+def test_demo_with_a_missing_map_fails(runner: CliRunner, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["demo", "--map", str(tmp_path / "absent.yaml")])
+    assert result.exit_code != 0
+    # The user learns which file is missing, from the output or the error raised.
+    assert "absent.yaml" in result.output + str(result.exception)
+    assert "bumper switches closed" not in result.output
+
+
+def test_demo_refuses_a_bad_seed(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["demo", "--seed", "-1"])
+    assert result.exit_code != 0
+    assert "seed" in result.output + str(result.exception)
