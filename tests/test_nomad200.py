@@ -6,6 +6,7 @@ from typing import Any
 import numpy as np
 import pytest
 from fuzzynav import ConfigError, Nomad200, Rng, Scan, World
+from fuzzynav.demo import demo_world
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
@@ -143,15 +144,6 @@ def brute_ranges(
         np.array(origins).reshape(-1, 2), np.array(angles), max_range, known_only=known_only
     )
     return np.asarray(out.reshape(count, rays).min(axis=1), dtype=np.float64)
-
-
-def demo_world() -> World:
-    world = World(10.0, 8.0)
-    world.add_box(1.0, 1.0, 2.5, 2.0)
-    world.add_box(6.5, 5.0, 8.5, 6.0)
-    world.add_polygon(np.array([[3.0, 6.0], [4.0, 6.0], [3.5, 7.0]]))
-    world.add_box(5.0, 3.5, 5.6, 4.6, known=False)
-    return world
 
 
 @settings(max_examples=100, deadline=None)

@@ -85,17 +85,16 @@ impl World {
 
     /// Every obstacle, the four walls first.
     #[getter]
-    fn obstacles(&self, py: Python<'_>) -> Vec<Obstacle> {
+    fn obstacles(&self, py: Python<'_>) -> PyResult<Vec<Obstacle>> {
         self.inner
             .obstacles()
             .iter()
             .map(|o| {
                 let flat: Vec<f64> = o.polygon.points().iter().flat_map(|p| [p.x, p.y]).collect();
                 let k = flat.len() / 2;
-                let vertices = flat.into_pyarray(py).reshape([k, 2]).map(|a| a.unbind());
-                (vertices, o)
+                let vertices = flat.into_pyarray(py).reshape([k, 2])?.unbind();
+                Ok(Obstacle { vertices, known: o.known, wall: o.wall })
             })
-            .filter_map(|(v, o)| v.ok().map(|vertices| Obstacle { vertices, known: o.known, wall: o.wall }))
             .collect()
     }
 
