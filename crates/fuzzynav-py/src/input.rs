@@ -178,8 +178,17 @@ impl FromArg for usize {
 
 /// A pose `(x, y, theta)`: any sequence or array of three finite numbers.
 pub fn pose_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 3]> {
-    let arr = f64_array(obj, field, &[Some(3)])?;
-    let s = arr.as_slice()?;
+    // Fast path for the common tuple of floats (a control loop passes one every cycle):
+    // numpy.asarray on a tuple costs more than the whole ray cast of an IR beam.
+    let fast = obj.cast::<pyo3::types::PyTuple>().ok().and_then(|t| t.extract::<(f64, f64, f64)>().ok());
+    let arr;
+    let s: &[f64] = match &fast {
+        Some((x, y, theta)) => &[*x, *y, *theta],
+        None => {
+            arr = f64_array(obj, field, &[Some(3)])?;
+            arr.as_slice()?
+        }
+    };
     let names = ["x", "y", "theta"];
     for (v, name) in s.iter().zip(names) {
         if !v.is_finite() {
