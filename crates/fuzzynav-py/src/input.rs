@@ -180,7 +180,12 @@ impl FromArg for usize {
 pub fn pose_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 3]> {
     // Fast path for the common tuple of floats (a control loop passes one every cycle):
     // numpy.asarray on a tuple costs more than the whole ray cast of an IR beam.
-    let fast = obj.cast::<pyo3::types::PyTuple>().ok().and_then(|t| t.extract::<(f64, f64, f64)>().ok());
+    // Booleans fall through to the array path, which refuses them as numbers.
+    let fast = obj
+        .cast::<pyo3::types::PyTuple>()
+        .ok()
+        .filter(|t| t.iter().all(|v| !v.is_instance_of::<pyo3::types::PyBool>()))
+        .and_then(|t| t.extract::<(f64, f64, f64)>().ok());
     let arr;
     let s: &[f64] = match &fast {
         Some((x, y, theta)) => &[*x, *y, *theta],
