@@ -13,11 +13,10 @@ use std::sync::OnceLock;
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::ray_grid::RayGrid;
-
 use crate::error::{bounded, finite, non_negative, positive, show, Error, Result};
 use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, Vec2};
 use crate::grid_map::GridMap;
+use crate::ray_grid::RayGrid;
 
 /// Thickness of the four boundary walls, outside the arena.
 pub const WALL_THICKNESS_M: f64 = 0.1;
@@ -177,7 +176,7 @@ impl World {
         })
     }
 
-    fn tree(&self, known_only: bool) -> &RayGrid {
+    fn grid(&self, known_only: bool) -> &RayGrid {
         let index = self.index();
         if known_only {
             &index.known
@@ -196,7 +195,7 @@ impl World {
     /// Inputs are assumed valid (see [`World::cast_rays`] for the checked batch version).
     #[inline]
     pub fn cast_ray_unchecked(&self, origin: Vec2, dir: Vec2, max_range_m: f64, known_only: bool) -> f64 {
-        self.tree(known_only).cast_ray(origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
+        self.grid(known_only).cast_ray(origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
     }
 
     /// Casts one ray per origin: `out[i]` is the distance from `origins[i]` in direction
@@ -240,10 +239,10 @@ impl World {
         if let Some(i) = angles_rad.iter().position(|a| !a.is_finite()) {
             return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
         }
-        let tree = self.tree(known_only);
+        let grid = self.grid(known_only);
         for ((o, &a), slot) in origins.iter().zip(angles_rad).zip(out.iter_mut()) {
             let (s, c) = a.sin_cos();
-            *slot = tree.cast_ray(*o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
+            *slot = grid.cast_ray(*o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
         }
         Ok(())
     }
@@ -256,7 +255,7 @@ impl World {
         non_negative("radius_m", radius_m)?;
         let (min, max) = ([center[0] - radius_m, center[1] - radius_m], [center[0] + radius_m, center[1] + radius_m]);
         let mut contacts = Vec::new();
-        self.tree(known_only).for_each_overlap(min, max, |obstacle| {
+        self.grid(known_only).for_each_overlap(min, max, |obstacle| {
             let (point, normal, distance) = closest_boundary_point(&self.obstacles[obstacle].polygon, center);
             if distance <= radius_m {
                 contacts.push(Contact { obstacle, point, normal, depth_m: radius_m - distance });
