@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from numpy.typing import NDArray
+from pgm_reference import parse_pgm
 
 # --- construction and masks --------------------------------------------------------------------
 
@@ -197,25 +198,6 @@ def test_raw_save_load_identity(
     assert back == grid
     np.testing.assert_array_equal(back.occupancy, occ)
     assert sorted(p.name for p in d.iterdir()) == ["m.pgm", "m.yaml"]
-
-
-def parse_pgm(data: bytes) -> tuple[int, int, int, bytes]:
-    """(width, height, maxval, pixels) of a binary PGM, comment lines allowed."""
-    tokens: list[bytes] = []
-    i = 0
-    while len(tokens) < 4:
-        if data[i : i + 1] == b"#":
-            i = data.index(b"\n", i) + 1
-        elif data[i : i + 1].isspace():
-            i += 1
-        else:
-            j = i
-            while not data[j : j + 1].isspace():
-                j += 1
-            tokens.append(data[i:j])
-            i = j
-    assert tokens[0] == b"P5"
-    return int(tokens[1]), int(tokens[2]), int(tokens[3]), data[i + 1 :]
 
 
 def test_trinary_files_are_map_saver_files(tmp_path: Path) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from fuzzynav import GridMap, Nomad200, Rng, World
 from numpy.typing import NDArray
+from pgm_reference import parse_pgm
 
 
 def maps_dir() -> Path:
@@ -49,26 +50,9 @@ def read_yaml_keys(path: Path) -> dict[str, str]:
 
 def read_pgm(path: Path) -> NDArray[np.uint8]:
     """A binary PGM (P5, maxval 255) as (height, width) pixels, top row first; `#` comments allowed."""
-    data = path.read_bytes()
-    tokens: list[bytes] = []
-    i = 0
-    while len(tokens) < 4:
-        c = data[i : i + 1]
-        if c == b"#":
-            i = data.index(b"\n", i) + 1
-        elif c.isspace():
-            i += 1
-        else:
-            j = i
-            while not data[j : j + 1].isspace():
-                j += 1
-            tokens.append(data[i:j])
-            i = j
-    assert tokens[0] == b"P5"
-    width, height, maxval = (int(t) for t in tokens[1:])
+    width, height, maxval, pixels = parse_pgm(path.read_bytes())
     assert maxval == 255
-    pixels = np.frombuffer(data, dtype=np.uint8, count=width * height, offset=i + 1)
-    return pixels.reshape(height, width)
+    return np.frombuffer(pixels, dtype=np.uint8, count=width * height).reshape(height, width)
 
 
 @dataclass(frozen=True)

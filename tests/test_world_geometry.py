@@ -180,14 +180,6 @@ def check_contact(contact: Contact, ccw: NDArray[np.float64], q: NDArray[np.floa
     assert ok, (contact, near)
 
 
-@pytest.fixture
-def room() -> World:
-    world = World(10.0, 10.0)
-    world.add_box(4.0, 4.0, 6.0, 6.0)
-    world.add_polygon(np.array([[1.0, 8.0], [2.0, 8.0], [1.5, 9.0]]), known=False)
-    return world
-
-
 def test_touch_is_a_contact_of_depth_zero_but_not_a_collision(room: World) -> None:
     assert not room.collides_disk(3.5, 5.0, 0.5)
     contact = room.contact_disk(3.5, 5.0, 0.5)

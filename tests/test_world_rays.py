@@ -150,14 +150,6 @@ def cast1(
     return float(world.cast_rays(np.array([[x, y]]), np.array([angle]), max_range, known_only=known_only)[0])
 
 
-@pytest.fixture
-def room() -> World:
-    world = World(10.0, 10.0)
-    world.add_box(4.0, 4.0, 6.0, 6.0)
-    world.add_polygon(np.array([[1.0, 8.0], [2.0, 8.0], [1.5, 9.0]]), known=False)
-    return world
-
-
 class TestFixtures:
     def test_ray_onto_box_face(self, room: World) -> None:
         assert cast1(room, 1.0, 5.0, 0.0) == 3.0
