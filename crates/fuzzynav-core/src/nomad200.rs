@@ -188,25 +188,35 @@ impl Nomad200 {
         finite("pose.y", pose[1])?;
         finite("pose.theta", pose[2])?;
         let [x, y, theta] = pose;
-        let ring = |i: usize, n: usize| {
-            let phi = theta + TAU * i as f64 / n as f64;
-            let (s, c) = phi.sin_cos();
-            (phi, [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
+        // Bearing, its (sin, cos) and the position of each sensor of a ring of `n`. The sonar
+        // and IR rings share them when they have as many sensors.
+        let ring = |n: usize| -> Vec<(f64, (f64, f64), [f64; 2])> {
+            (0..n)
+                .map(|i| {
+                    let phi = theta + TAU * i as f64 / n as f64;
+                    let (s, c) = phi.sin_cos();
+                    (phi, (s, c), [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
+                })
+                .collect()
         };
         // The nearest hit over a cone: each ray need only search up to the nearest hit so far.
-        let nearest = |phi: f64, origin: [f64; 2], cone: f64, rays: usize, max: f64| {
+        // A ray on the axis (offset exactly 0) reuses the bearing's sin_cos: same bits, one
+        // libm call fewer.
+        let nearest = |(phi, axis, origin): (f64, (f64, f64), [f64; 2]), cone: f64, rays: usize, max: f64| {
             ray_offsets(cone, rays).fold(max, |nearest, off| {
-                let (s, c) = (phi + off).sin_cos();
+                let (s, c) = if off == 0.0 { axis } else { (phi + off).sin_cos() };
                 world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
             })
         };
+        let sonar_ring = ring(self.sonar_count);
+        let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(self.ir_count) };
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 
         let (lo, hi) = (self.sonar_min_range_m, self.sonar_max_range_m);
-        let sonar_m = (0..self.sonar_count)
-            .map(|i| {
-                let (phi, origin) = ring(i, self.sonar_count);
-                let r = nearest(phi, origin, self.sonar_cone_rad, self.sonar_rays, hi);
+        let sonar_m = sonar_ring
+            .iter()
+            .map(|&sensor| {
+                let r = nearest(sensor, self.sonar_cone_rad, self.sonar_rays, hi);
                 let e = noise(self.sonar_noise_m + self.sonar_noise_per_m * r);
                 if r >= hi {
                     hi
@@ -216,10 +226,10 @@ impl Nomad200 {
             })
             .collect();
         let ir_max = self.ir_max_range_m;
-        let ir_m = (0..self.ir_count)
-            .map(|i| {
-                let (phi, origin) = ring(i, self.ir_count);
-                let r = nearest(phi, origin, self.ir_beam_rad, self.ir_rays, ir_max);
+        let ir_m = ir_ring
+            .iter()
+            .map(|&sensor| {
+                let r = nearest(sensor, self.ir_beam_rad, self.ir_rays, ir_max);
                 let e = noise(self.ir_noise_m);
                 if r >= ir_max {
                     ir_max
