@@ -199,24 +199,46 @@ impl Nomad200 {
                 })
                 .collect()
         };
-        // The nearest hit over a cone: each ray need only search up to the nearest hit so far.
-        // A ray on the axis (offset exactly 0) reuses the bearing's sin_cos: same bits, one
-        // libm call fewer.
-        let nearest = |(phi, axis, origin): (f64, (f64, f64), [f64; 2]), cone: f64, rays: usize, max: f64| {
-            ray_offsets(cone, rays).fold(max, |nearest, off| {
-                let (s, c) = if off == 0.0 { axis } else { (phi + off).sin_cos() };
-                world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
-            })
-        };
+        // The nearest hit over a cone, from `start` (the range already known: the cone's axis
+        // ray, or the maximum): each ray need only search up to the nearest hit so far. A ray on
+        // the axis (offset exactly 0) reuses the bearing's sin_cos (same bits, one libm call
+        // fewer), or is skipped when `start` already is its range.
+        let nearest =
+            |(phi, axis, origin): (f64, (f64, f64), [f64; 2]), cone: f64, rays: usize, start: f64, axis_done: bool| {
+                ray_offsets(cone, rays).fold(start, |nearest, off| {
+                    if off == 0.0 && axis_done {
+                        return nearest;
+                    }
+                    let (s, c) = if off == 0.0 { axis } else { (phi + off).sin_cos() };
+                    world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
+                })
+            };
+        let has_axis = |cone: f64, rays: usize| ray_offsets(cone, rays).any(|off| off == 0.0);
         let sonar_ring = ring(self.sonar_count);
+        let (lo, hi, ir_max) = (self.sonar_min_range_m, self.sonar_max_range_m, self.ir_max_range_m);
+        // Each sonar's axis ray, cast first to the full sonar range. An IR sensor on the same
+        // bearing with an axis ray of its own reads min(that, IR range) from it: the nearest hit
+        // within the shorter range is the same hit.
+        let sonar_axis = has_axis(self.sonar_cone_rad, self.sonar_rays);
+        let axis_m: Vec<f64> = if sonar_axis {
+            sonar_ring
+                .iter()
+                .map(|&(_, (s, c), origin)| world.cast_ray_unchecked(origin, [c, s], hi, known_only))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let ir_shares_axis =
+            sonar_axis && self.ir_count == self.sonar_count && has_axis(self.ir_beam_rad, self.ir_rays) && ir_max <= hi;
         let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(self.ir_count) };
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 
-        let (lo, hi) = (self.sonar_min_range_m, self.sonar_max_range_m);
         let sonar_m = sonar_ring
             .iter()
-            .map(|&sensor| {
-                let r = nearest(sensor, self.sonar_cone_rad, self.sonar_rays, hi);
+            .enumerate()
+            .map(|(i, &sensor)| {
+                let start = if sonar_axis { axis_m[i] } else { hi };
+                let r = nearest(sensor, self.sonar_cone_rad, self.sonar_rays, start, sonar_axis);
                 let e = noise(self.sonar_noise_m + self.sonar_noise_per_m * r);
                 if r >= hi {
                     hi
@@ -225,11 +247,12 @@ impl Nomad200 {
                 }
             })
             .collect();
-        let ir_max = self.ir_max_range_m;
         let ir_m = ir_ring
             .iter()
-            .map(|&sensor| {
-                let r = nearest(sensor, self.ir_beam_rad, self.ir_rays, ir_max);
+            .enumerate()
+            .map(|(i, &sensor)| {
+                let start = if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
+                let r = nearest(sensor, self.ir_beam_rad, self.ir_rays, start, ir_shares_axis);
                 let e = noise(self.ir_noise_m);
                 if r >= ir_max {
                     ir_max
