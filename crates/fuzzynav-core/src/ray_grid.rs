@@ -256,7 +256,8 @@ impl RayGrid {
     }
 
     /// Calls `visit` once with the caller's index of every primitive whose (padded) bounding
-    /// box overlaps the box `[min, max]`, in increasing order.
+    /// box overlaps the box `[min, max]`, in the order the primitives were given to
+    /// [`RayGrid::build`].
     pub fn for_each_overlap(&self, min: Vec2, max: Vec2, mut visit: impl FnMut(usize)) {
         if self.ids.is_empty()
             || max[0] < self.min[0]
@@ -267,6 +268,18 @@ impl RayGrid {
             return;
         }
         let (c0, c1, r0, r1) = self.cell_range(min, max);
+        if c0 == c1 && r0 == r1 {
+            // One cell (the common case of a robot-sized query): its list is already in build
+            // order without repeats, so no collecting and sorting.
+            let cell = r0 * self.cols + c0;
+            for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
+                let (lo, hi) = self.boxes[k as usize];
+                if !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1]) {
+                    visit(self.ids[k as usize] as usize);
+                }
+            }
+            return;
+        }
         let mut found: Vec<u32> = Vec::new();
         for r in r0..=r1 {
             for c in c0..=c1 {
@@ -274,15 +287,15 @@ impl RayGrid {
                 for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
                     let (lo, hi) = self.boxes[k as usize];
                     if !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1]) {
-                        found.push(self.ids[k as usize]);
+                        found.push(k);
                     }
                 }
             }
         }
         found.sort_unstable();
         found.dedup();
-        for id in found {
-            visit(id as usize);
+        for k in found {
+            visit(self.ids[k as usize] as usize);
         }
     }
 }
