@@ -163,6 +163,19 @@ origins = st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6))
 cells = st.floats(1e-4, 100.0)
 
 
+def assert_round_trip(
+    d: Path, occ: NDArray[np.int8], cell: float, origin: tuple[float, float], mode: str
+) -> None:
+    """save then load gives the same grid, and leaves exactly the YAML and the PGM behind."""
+    grid = GridMap(occ, cell, origin=origin)
+    grid.save(d / "m.yaml", mode=mode)
+    back = GridMap.load(str(d / "m.yaml"))
+    assert back == grid
+    np.testing.assert_array_equal(back.occupancy, occ)
+    assert (back.cell_m, back.origin) == (cell, origin)
+    assert sorted(p.name for p in d.iterdir()) == ["m.pgm", "m.yaml"]
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     occ=hnp.arrays(np.int8, grid_shapes, elements=st.sampled_from([-1, 0, 100])),
@@ -172,14 +185,7 @@ cells = st.floats(1e-4, 100.0)
 def test_trinary_save_load_identity(
     tmp_path_factory: pytest.TempPathFactory, occ: NDArray[np.int8], cell: float, origin: tuple[float, float]
 ) -> None:
-    d = tmp_path_factory.mktemp("trinary")
-    grid = GridMap(occ, cell, origin=origin)
-    grid.save(d / "m.yaml")
-    back = GridMap.load(d / "m.yaml")
-    assert back == grid
-    np.testing.assert_array_equal(back.occupancy, occ)
-    assert (back.cell_m, back.origin) == (cell, origin)
-    assert sorted(p.name for p in d.iterdir()) == ["m.pgm", "m.yaml"]
+    assert_round_trip(tmp_path_factory.mktemp("trinary"), occ, cell, origin, "trinary")
 
 
 @settings(max_examples=60, deadline=None)
@@ -191,13 +197,7 @@ def test_trinary_save_load_identity(
 def test_raw_save_load_identity(
     tmp_path_factory: pytest.TempPathFactory, occ: NDArray[np.int8], cell: float, origin: tuple[float, float]
 ) -> None:
-    d = tmp_path_factory.mktemp("raw")
-    grid = GridMap(occ, cell, origin=origin)
-    grid.save(str(d / "m.yaml"), mode="raw")
-    back = GridMap.load(str(d / "m.yaml"))
-    assert back == grid
-    np.testing.assert_array_equal(back.occupancy, occ)
-    assert sorted(p.name for p in d.iterdir()) == ["m.pgm", "m.yaml"]
+    assert_round_trip(tmp_path_factory.mktemp("raw"), occ, cell, origin, "raw")
 
 
 def test_trinary_files_are_map_saver_files(tmp_path: Path) -> None:

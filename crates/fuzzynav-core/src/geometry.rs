@@ -13,6 +13,26 @@ use parry2d_f64::shape::ConvexPolygon;
 /// A 2-D point or vector in metres.
 pub type Vec2 = [f64; 2];
 
+/// `max` for values known not to be NaN (a single `maxsd`, unlike `f64::max`).
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `min` for values known not to be NaN.
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Builds a convex polygon from vertices in either orientation.
 ///
 /// Refused (as [`Error::Config`] naming `field`): fewer than 3 vertices, a non-finite
@@ -133,9 +153,9 @@ pub fn ray_half_planes(
         // Finite: den != 0 and num is finite, so no NaN reaches the comparisons.
         let t = num / den;
         if den < 0.0 {
-            t_enter = if t > t_enter { t } else { t_enter };
+            t_enter = fmax(t_enter, t);
         } else {
-            t_exit = if t < t_exit { t } else { t_exit };
+            t_exit = fmin(t_exit, t);
         }
     }
     (t_enter <= t_exit).then_some(t_enter)

@@ -15,7 +15,7 @@
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::geometry::{ray_half_planes, Vec2};
+use crate::geometry::{fmax, fmin, ray_half_planes, Vec2};
 
 /// Padding of obstacle boxes when they are listed in cells, relative to the world's scale.
 pub const PAD_M: f64 = 1e-9;
@@ -51,24 +51,6 @@ pub struct RayGrid {
     boxes: Vec<(Vec2, Vec2)>,
     spans: Vec<(u32, u32)>,
     edges: Vec<HalfPlane>,
-}
-
-#[inline(always)]
-fn fmax(a: f64, b: f64) -> f64 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
-#[inline(always)]
-fn fmin(a: f64, b: f64) -> f64 {
-    if a < b {
-        a
-    } else {
-        b
-    }
 }
 
 /// Entry distance of the ray into the box `[min, max]` within `[0, best]`, or infinity.

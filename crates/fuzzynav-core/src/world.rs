@@ -239,10 +239,9 @@ impl World {
         if let Some(i) = angles_rad.iter().position(|a| !a.is_finite()) {
             return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
         }
-        let grid = self.grid(known_only);
         for ((o, &a), slot) in origins.iter().zip(angles_rad).zip(out.iter_mut()) {
             let (s, c) = a.sin_cos();
-            *slot = grid.cast_ray(*o, [c, s], max_range_m).map_or(max_range_m, |(_, t)| t);
+            *slot = self.cast_ray_unchecked(*o, [c, s], max_range_m, known_only);
         }
         Ok(())
     }

@@ -10,19 +10,6 @@ use pyo3::types::PyAnyMethods;
 
 use crate::errors::config_error;
 
-fn asarray<'py>(obj: &Bound<'py, PyAny>, field: &str, kinds: &str, dtype: &str) -> PyResult<Bound<'py, PyAny>> {
-    let np = obj.py().import("numpy")?;
-    let arr = np
-        .call_method1("asarray", (obj,))
-        .map_err(|e| config_error(field, short_repr(obj), &format!("not an array ({e})")))?;
-    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    if !kinds.contains(kind.as_str()) {
-        let name: String = arr.getattr("dtype")?.str()?.extract()?;
-        return Err(config_error(field, format!("array of dtype {name}"), &format!("expected a {dtype} array")));
-    }
-    c_contiguous(&np, &arr, dtype)
-}
-
 /// `numpy.asarray(arr, dtype, order="C")`: unlike `ascontiguousarray` it keeps a 0-d array
 /// 0-d, so a scalar where an array is meant fails the shape check instead of passing as (1,).
 fn c_contiguous<'py>(np: &Bound<'py, PyModule>, arr: &Bound<'py, PyAny>, dtype: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -42,18 +29,44 @@ pub fn short_repr(obj: &Bound<'_, PyAny>) -> String {
     }
 }
 
-/// A contiguous float64 array of the given rank (`None` in `shape` = any length).
+/// A C-contiguous array of element type `T` and the given rank (`None` in `shape` = any
+/// length). One of that dtype is borrowed as it is; anything else goes through
+/// `numpy.asarray`, must have a dtype kind in `kinds` (else a `ConfigError` naming `field` and
+/// the dtype), passes `check_values`, and is converted to `dtype`.
+fn contiguous_array<'py, T: numpy::Element>(
+    obj: &Bound<'py, PyAny>,
+    field: &str,
+    shape: &[Option<usize>],
+    (kinds, dtype, what): (&str, &str, &str),
+    check_values: impl FnOnce(&Bound<'py, PyAny>) -> PyResult<()>,
+) -> PyResult<PyReadonlyArrayDyn<'py, T>> {
+    let arr = match obj.cast::<PyArrayDyn<T>>() {
+        Ok(a) if a.is_c_contiguous() => a.clone(),
+        _ => {
+            let np = obj.py().import("numpy")?;
+            let raw = np
+                .call_method1("asarray", (obj,))
+                .map_err(|e| config_error(field, short_repr(obj), &format!("not an array ({e})")))?;
+            let kind: String = raw.getattr("dtype")?.getattr("kind")?.extract()?;
+            if !kinds.contains(kind.as_str()) {
+                let name: String = raw.getattr("dtype")?.str()?.extract()?;
+                return Err(config_error(field, format!("array of dtype {name}"), &format!("expected {what}")));
+            }
+            check_values(&raw)?;
+            c_contiguous(&np, &raw, dtype)?.cast_into::<PyArrayDyn<T>>()?
+        }
+    };
+    check_shape(field, arr.shape(), shape)?;
+    Ok(arr.readonly())
+}
+
+/// A contiguous float64 array; integer arrays are converted.
 pub fn f64_array<'py>(
     obj: &Bound<'py, PyAny>,
     field: &str,
     shape: &[Option<usize>],
 ) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
-    let arr = match obj.cast::<PyArrayDyn<f64>>() {
-        Ok(a) if a.is_c_contiguous() => a.clone(),
-        _ => asarray(obj, field, "fiu", "float64")?.cast_into::<PyArrayDyn<f64>>()?,
-    };
-    check_shape(field, arr.shape(), shape)?;
-    Ok(arr.readonly())
+    contiguous_array(obj, field, shape, ("fiu", "float64", "a float64 array"), |_| Ok(()))
 }
 
 /// A contiguous array of `bool` (numpy dtype `bool`; other dtypes are refused, not cast).
@@ -62,12 +75,7 @@ pub fn bool_array<'py>(
     field: &str,
     shape: &[Option<usize>],
 ) -> PyResult<PyReadonlyArrayDyn<'py, bool>> {
-    let arr = match obj.cast::<PyArrayDyn<bool>>() {
-        Ok(a) if a.is_c_contiguous() => a.clone(),
-        _ => asarray(obj, field, "b", "bool")?.cast_into::<PyArrayDyn<bool>>()?,
-    };
-    check_shape(field, arr.shape(), shape)?;
-    Ok(arr.readonly())
+    contiguous_array(obj, field, shape, ("b", "bool", "a bool array"), |_| Ok(()))
 }
 
 /// A contiguous array of `int8` (ROS occupancy values); other integer dtypes are converted
@@ -77,36 +85,19 @@ pub fn i8_array<'py>(
     field: &str,
     shape: &[Option<usize>],
 ) -> PyResult<PyReadonlyArrayDyn<'py, i8>> {
-    let arr = match obj.cast::<PyArrayDyn<i8>>() {
-        Ok(a) if a.is_c_contiguous() => a.clone(),
-        _ => {
-            let np = obj.py().import("numpy")?;
-            let raw = np
-                .call_method1("asarray", (obj,))
-                .map_err(|e| config_error(field, short_repr(obj), &format!("not an array ({e})")))?;
-            let kind: String = raw.getattr("dtype")?.getattr("kind")?.extract()?;
-            if !"iu".contains(kind.as_str()) {
-                let name: String = raw.getattr("dtype")?.str()?.extract()?;
-                return Err(config_error(field, format!("array of dtype {name}"), "expected an integer array"));
-            }
-            if raw.getattr("size")?.extract::<usize>()? > 0 {
-                // Python ints: exact whatever the dtype (a uint64 maximum would wrap in int64).
-                for end in ["min", "max"] {
-                    let v: i128 = raw.call_method0(end)?.call_method0("item")?.extract()?;
-                    if !(-128..=127).contains(&v) {
-                        return Err(config_error(
-                            field,
-                            format!("value {v}"),
-                            "does not fit int8 (occupancy is -1..=100)",
-                        ));
-                    }
-                }
-            }
-            c_contiguous(&np, &raw, "int8")?.cast_into::<PyArrayDyn<i8>>()?
+    contiguous_array(obj, field, shape, ("iu", "int8", "an integer array"), |raw| {
+        if raw.getattr("size")?.extract::<usize>()? == 0 {
+            return Ok(());
         }
-    };
-    check_shape(field, arr.shape(), shape)?;
-    Ok(arr.readonly())
+        // Python ints: exact whatever the dtype (a uint64 maximum would wrap in int64).
+        for end in ["min", "max"] {
+            let v: i128 = raw.call_method0(end)?.call_method0("item")?.extract()?;
+            if !(-128..=127).contains(&v) {
+                return Err(config_error(field, format!("value {v}"), "does not fit int8 (occupancy is -1..=100)"));
+            }
+        }
+        Ok(())
+    })
 }
 
 /// Checks an array's rank and fixed dimensions.
