@@ -13,11 +13,14 @@ from fuzzynav._fuzzynav import (
     MapError,
     Nomad200,
     Obstacle,
+    Plan,
     PlanningError,
     Rng,
     Scan,
     World,
     __version__,
+    nf1,
+    plan,
 )
 
 __all__ = [
@@ -28,9 +31,12 @@ __all__ = [
     "MapError",
     "Nomad200",
     "Obstacle",
+    "Plan",
     "PlanningError",
     "Rng",
     "Scan",
     "World",
     "__version__",
+    "nf1",
+    "plan",
 ]

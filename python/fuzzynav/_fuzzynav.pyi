@@ -1,7 +1,8 @@
 """Type stub of the native module; mypy.stubtest keeps it honest."""
 
 import os
-from typing import final
+from collections.abc import Sequence
+from typing import SupportsIndex, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -14,11 +15,14 @@ __all__ = [
     "MapError",
     "Nomad200",
     "Obstacle",
+    "Plan",
     "PlanningError",
     "Rng",
     "Scan",
     "World",
     "__version__",
+    "nf1",
+    "plan",
 ]
 
 __version__: str
@@ -76,6 +80,8 @@ class GridMap:
     def height_m(self) -> float: ...
     def world_to_cell(self, x: float, y: float) -> tuple[int, int] | None: ...
     def cell_to_world(self, row: int, col: int) -> tuple[float, float]: ...
+    def dilate(self, radius_m: float) -> GridMap: ...
+    def with_occupied(self, mask: ArrayLike) -> GridMap: ...
     def __eq__(self, other: object, /) -> bool: ...
 
 @final
@@ -194,3 +200,30 @@ class Nomad200:
     def max_turn_accel_radps2(self) -> float: ...
     def read(self, world: World, pose: ArrayLike, rng: Rng) -> Scan: ...
     def predict(self, world: World, pose: ArrayLike, known_only: bool = True) -> Scan: ...
+
+def nf1(occupied: ArrayLike, goal_cell: Sequence[SupportsIndex]) -> NDArray[np.float64]: ...
+@final
+class Plan:
+    @property
+    def path_xy(self) -> NDArray[np.float64]: ...
+    @property
+    def path_cells(self) -> NDArray[np.int64]: ...
+    @property
+    def subgoals_xy(self) -> NDArray[np.float64]: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def potential(self) -> NDArray[np.float64]: ...
+    @property
+    def c_space(self) -> NDArray[np.bool_]: ...
+
+def plan(
+    grid: GridMap,
+    start_xy: ArrayLike,
+    goal_xy: ArrayLike,
+    robot_radius_m: float,
+    margin_m: float = 0.05,
+    *,
+    sensed: ArrayLike | None = None,
+    unknown_is_occupied: bool = True,
+) -> Plan: ...

@@ -4,11 +4,15 @@
 //! map_server format ([`grid_map`], [`map_yaml`]), the run's random generator ([`rng`]) and the
 //! Nomad 200 sensor ring ([`nomad200`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
+pub mod c_space;
 pub mod error;
 pub mod geometry;
 pub mod grid_map;
+pub mod grid_walk;
 pub mod map_yaml;
+pub mod nf1;
 pub mod nomad200;
+pub mod plan;
 pub mod ray_grid;
 pub mod rng;
 pub mod units;

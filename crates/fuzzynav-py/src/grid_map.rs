@@ -151,6 +151,26 @@ impl GridMap {
         Ok((x, y))
     }
 
+    /// A copy with the occupied cells grown by an exact disk of radius_m (configuration space).
+    fn dilate(&self, py: Python<'_>, radius_m: f64) -> PyResult<GridMap> {
+        let grid = &self.inner;
+        Ok(GridMap { inner: detach(py, || grid.dilate(radius_m))? })
+    }
+
+    /// A copy with the cells where mask is True set to occupied (100), the others unchanged.
+    fn with_occupied(&self, mask: &Bound<'_, PyAny>) -> PyResult<GridMap> {
+        let arr = bool_array(mask, "mask", &[None, None])?;
+        let (rows, cols) = (self.inner.rows(), self.inner.cols());
+        if arr.shape() != [rows, cols] {
+            return Err(config_error(
+                "mask",
+                format!("array of shape {:?}", arr.shape()),
+                &format!("expected the grid's shape ({rows}, {cols})"),
+            ));
+        }
+        Ok(GridMap { inner: self.inner.with_occupied(arr.as_slice()?).or_raise()? })
+    }
+
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<GridMap>().is_ok_and(|o| o.get().inner == self.inner)
     }

@@ -169,29 +169,35 @@ impl FromArg for usize {
 
 /// A pose `(x, y, theta)`: any sequence or array of three finite numbers.
 pub fn pose_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 3]> {
+    finite_numbers(obj, field, ["x", "y", "theta"])
+}
+
+/// A point `(x, y)`: any sequence or array of two finite numbers.
+pub fn point_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 2]> {
+    finite_numbers(obj, field, ["x", "y"])
+}
+
+/// `N` finite numbers given as a sequence or array; a non-finite one is named `field.name`.
+fn finite_numbers<const N: usize>(obj: &Bound<'_, PyAny>, field: &str, names: [&str; N]) -> PyResult<[f64; N]> {
     // Fast path for the common tuple of floats (a control loop passes one every cycle):
     // numpy.asarray on a tuple costs more than the whole ray cast of an IR beam.
     // Booleans fall through to the array path, which refuses them as numbers.
-    let fast = obj
-        .cast::<pyo3::types::PyTuple>()
-        .ok()
-        .filter(|t| t.iter().all(|v| !v.is_instance_of::<pyo3::types::PyBool>()))
-        .and_then(|t| t.extract::<(f64, f64, f64)>().ok());
-    let arr;
-    let s: &[f64] = match &fast {
-        Some((x, y, theta)) => &[*x, *y, *theta],
-        None => {
-            arr = f64_array(obj, field, &[Some(3)])?;
-            arr.as_slice()?
-        }
-    };
-    let names = ["x", "y", "theta"];
-    for (v, name) in s.iter().zip(names) {
+    let mut values = [0.0; N];
+    let fast = obj.cast::<pyo3::types::PyTuple>().ok().filter(|t| t.len() == N).is_some_and(|t| {
+        t.iter()
+            .zip(values.iter_mut())
+            .all(|(v, out)| !v.is_instance_of::<pyo3::types::PyBool>() && v.extract::<f64>().map(|x| *out = x).is_ok())
+    });
+    if !fast {
+        let arr = f64_array(obj, field, &[Some(N)])?;
+        values.copy_from_slice(arr.as_slice()?);
+    }
+    for (v, name) in values.iter().zip(names) {
         if !v.is_finite() {
             return Err(config_error(&format!("{field}.{name}"), v, "must be finite"));
         }
     }
-    Ok([s[0], s[1], s[2]])
+    Ok(values)
 }
 
 /// Rows and columns of a 2-D grid array, both at least 1.
@@ -204,4 +210,34 @@ pub fn grid_shape(field: &str, shape: &[usize]) -> PyResult<(usize, usize)> {
             "a grid needs at least one row and one column",
         )),
     }
+}
+
+/// A grid cell `(row, col)`: a sequence of two non-negative integers (numpy integers too).
+pub fn cell_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<(usize, usize)> {
+    let items: Vec<Bound<'_, PyAny>> = match obj.try_iter() {
+        Ok(it) if !obj.is_instance_of::<pyo3::types::PyString>() => it.collect::<PyResult<_>>()?,
+        _ => {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "{field}: expected a (row, col) pair of integers, got {}",
+                short_repr(obj)
+            )))
+        }
+    };
+    if items.len() != 2 {
+        return Err(config_error(field, short_repr(obj), "expected a (row, col) pair of integers"));
+    }
+    let index = |i: usize| -> PyResult<usize> {
+        let item = &items[i];
+        // numpy integer scalars are not Python ints; take their value through __index__.
+        let item = if item.is_instance_of::<pyo3::types::PyInt>() || item.is_instance_of::<pyo3::types::PyBool>() {
+            item.clone()
+        } else {
+            match item.call_method0("__index__") {
+                Ok(v) => v,
+                Err(_) => item.clone(),
+            }
+        };
+        usize_arg(&item, &format!("{field}[{i}]"))
+    };
+    Ok((index(0)?, index(1)?))
 }

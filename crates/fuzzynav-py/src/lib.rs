@@ -9,7 +9,9 @@ mod detach;
 mod errors;
 mod grid_map;
 mod input;
+mod nf1;
 mod nomad200;
+mod plan;
 mod rng;
 mod world;
 
@@ -25,6 +27,9 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<rng::Rng>()?;
     m.add_class::<nomad200::Nomad200>()?;
     m.add_class::<nomad200::Scan>()?;
+    m.add_function(wrap_pyfunction!(nf1::nf1, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_class::<plan::Plan>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
