@@ -8,19 +8,15 @@
 //! minima, so steepest descent from any reachable cell ends at the goal
 //! ([`crate::plan`] does that).
 //!
-//! Cost: O(cells). The wave runs level by level on a `u32` label grid with a one-cell border
-//! of walls, so a neighbour needs no bounds arithmetic; the two wavefront lists are reused from
+//! Cost: O(cells). The wave runs level by level on a grid of labels with a one-cell border of
+//! walls, so a neighbour needs no bounds arithmetic; the two wavefront lists are reused from
 //! level to level, and one streaming pass turns labels into the `f64` result. No allocation
-//! happens per cell.
+//! happens per cell. Labels are `u16` (half the memory traffic of `u32` once the grid outgrows
+//! the cache); a wave of more than 65,532 levels (a long maze) is run again on `u32` labels.
 
 use crate::error::{Error, Result};
 
-/// Label of a free cell the wave has not reached yet.
-const UNSEEN: u32 = u32::MAX;
-/// Label of an obstacle or border cell.
-const WALL: u32 = u32::MAX - 1;
-
-/// The largest grid [`nf1`] accepts, padding included (labels and cell indices are `u32`).
+/// The largest grid [`nf1`] accepts, padding included (cell indices are `u32`).
 pub const MAX_NF1_CELLS: usize = (u32::MAX - 2) as usize;
 
 /// The NF1 potential of a `rows × cols` grid (row-major, `occupied[r·cols + c]` true for an
@@ -42,20 +38,67 @@ pub const MAX_NF1_CELLS: usize = (u32::MAX - 2) as usize;
 /// assert_eq!(u[8], 4.0);
 /// ```
 pub fn nf1(occupied: &[bool], rows: usize, cols: usize, goal_cell: (usize, usize)) -> Result<Vec<f64>> {
-    let n = check(occupied, rows, cols, goal_cell)?;
-    // Labels of the padded grid: the potential of each labelled cell, WALL on obstacles and
-    // the border, UNSEEN on free cells the wave has not reached. Four bytes per cell keep the
-    // wave's working set at half that of writing the f64 result directly.
+    check(occupied, rows, cols, goal_cell)?;
+    // Two-byte labels halve the wave's working set, which decides its speed once the grid
+    // outgrows the cache; a wave longer than they can count (a maze) is run again with four.
+    match wave::<u16>(occupied, rows, cols, goal_cell) {
+        Some(potential) => Ok(potential),
+        // Unreachable: a grid of at most MAX_NF1_CELLS cells has fewer levels than u32 labels.
+        None => wave::<u32>(occupied, rows, cols, goal_cell)
+            .ok_or_else(|| Error::config("occupied", format!("{rows} × {cols} grid"), "too many wave levels")),
+    }
+}
+
+/// An unsigned label type for the wave: the potential of a labelled cell, with the two largest
+/// values reserved.
+trait Label: Copy + PartialEq + PartialOrd {
+    /// A free cell the wave has not reached yet.
+    const UNSEEN: Self;
+    /// An obstacle or border cell.
+    const WALL: Self;
+    /// `level` as a label, or `None` if it would collide with the reserved values.
+    fn from_level(level: u32) -> Option<Self>;
+    /// The label as a potential.
+    fn potential(self) -> f64;
+}
+
+impl Label for u16 {
+    const UNSEEN: u16 = u16::MAX;
+    const WALL: u16 = u16::MAX - 1;
+    fn from_level(level: u32) -> Option<u16> {
+        u16::try_from(level).ok().filter(|&l| l < Self::WALL)
+    }
+    fn potential(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Label for u32 {
+    const UNSEEN: u32 = u32::MAX;
+    const WALL: u32 = u32::MAX - 1;
+    fn from_level(level: u32) -> Option<u32> {
+        Some(level).filter(|&l| l < Self::WALL)
+    }
+    fn potential(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+/// The wave on labels of type `L` (arguments already checked), or `None` when a potential
+/// does not fit `L`.
+fn wave<L: Label>(occupied: &[bool], rows: usize, cols: usize, goal_cell: (usize, usize)) -> Option<Vec<f64>> {
+    // Labels of the padded grid, WALL on obstacles and the border, UNSEEN on free cells the
+    // wave has not reached.
     let width = cols + 2;
-    let mut labels = vec![WALL; (rows + 2) * width];
+    let mut labels = vec![L::WALL; (rows + 2) * width];
     for (r, src) in occupied.chunks_exact(cols).enumerate() {
         let dst = &mut labels[(r + 1) * width + 1..(r + 1) * width + 1 + cols];
         for (d, &o) in dst.iter_mut().zip(src) {
-            *d = if o { WALL } else { UNSEEN };
+            *d = if o { L::WALL } else { L::UNSEEN };
         }
     }
     let goal = (goal_cell.0 + 1) * width + goal_cell.1 + 1;
-    labels[goal] = 0;
+    labels[goal] = L::from_level(0)?;
     // Level-synchronous wave: `front` holds the cells labelled `level`, `next` collects the
     // level after. Both only ever hold one wavefront, so they stay small and are reused.
     let mut front: Vec<u32> = vec![goal as u32];
@@ -63,11 +106,12 @@ pub fn nf1(occupied: &[bool], rows: usize, cols: usize, goal_cell: (usize, usize
     let mut level = 0u32;
     while !front.is_empty() {
         level += 1;
+        let label = L::from_level(level)?;
         for &cell in &front {
             let p = cell as usize;
             for q in [p - 1, p + 1, p - width, p + width] {
-                if labels[q] == UNSEEN {
-                    labels[q] = level;
+                if labels[q] == L::UNSEEN {
+                    labels[q] = label;
                     next.push(q as u32);
                 }
             }
@@ -75,12 +119,12 @@ pub fn nf1(occupied: &[bool], rows: usize, cols: usize, goal_cell: (usize, usize
         std::mem::swap(&mut front, &mut next);
         next.clear();
     }
-    let mut potential = Vec::with_capacity(n);
+    let mut potential = Vec::with_capacity(rows * cols);
     for r in 0..rows {
         let row = &labels[(r + 1) * width + 1..(r + 1) * width + 1 + cols];
-        potential.extend(row.iter().map(|&l| if l < WALL { f64::from(l) } else { f64::INFINITY }));
+        potential.extend(row.iter().map(|&l| if l < L::WALL { l.potential() } else { f64::INFINITY }));
     }
-    Ok(potential)
+    Some(potential)
 }
 
 /// Checks the arguments of [`nf1`]; returns `rows · cols`.
@@ -230,6 +274,27 @@ mod tests {
             occ[goal.0 * cols + goal.1] = false;
             assert_eq!(nf1(&occ, rows, cols, goal).unwrap(), relaxation(&occ, rows, cols, goal), "trial {trial}");
         }
+    }
+
+    #[test]
+    fn a_maze_longer_than_u16_labels_falls_back_to_u32() {
+        // A serpentine: free rows joined by one gap per wall row, alternately at the right and
+        // left ends, so the far end is more steps from the goal than u16 labels can count.
+        let (rows, cols) = (241, 600);
+        let mut occ = vec![false; rows * cols];
+        for wall in (1..rows).step_by(2) {
+            let gap = if (wall / 2) % 2 == 0 { cols - 1 } else { 0 };
+            for c in 0..cols {
+                occ[wall * cols + c] = c != gap;
+            }
+        }
+        assert!(wave::<u16>(&occ, rows, cols, (0, 0)).is_none());
+        let u = nf1(&occ, rows, cols, (0, 0)).unwrap();
+        assert_eq!(Some(u.clone()), wave::<u32>(&occ, rows, cols, (0, 0)));
+        // The far end, (240, 599): 121 free rows of 600 cells and 120 gaps, in one line.
+        let far = (rows - 1) * cols + cols - 1;
+        assert_eq!(u[far], (121 * 600 + 120 - 1) as f64);
+        assert!(u[far] > f64::from(u16::MAX));
     }
 
     #[test]
