@@ -182,8 +182,11 @@ def test_predict_equals_brute_force_over_cast_rays(
     sonar = np.clip(sonar, robot.sonar_min_range_m, robot.sonar_max_range_m)
     ir = brute_ranges(world, pose, 16, ring, robot.ir_beam_rad, ir_rays, robot.ir_max_range_m, known_only)
     ir = np.clip(ir, 0.0, robot.ir_max_range_m)
-    np.testing.assert_array_equal(scan.sonar_m, sonar)
-    np.testing.assert_array_equal(scan.ir_m, ir)
+    # The scan turns each sensor's axis by the heading and each ray by its offset as rotations
+    # (one sin_cos per sensor, not per ray), so directions agree with theta + bearing + offset
+    # to rounding, not bit for bit.
+    np.testing.assert_allclose(scan.sonar_m, sonar, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(scan.ir_m, ir, rtol=0.0, atol=1e-12)
 
 
 def test_predict_default_is_known_only() -> None:

@@ -188,31 +188,39 @@ impl Nomad200 {
         finite("pose.y", pose[1])?;
         finite("pose.theta", pose[2])?;
         let [x, y, theta] = pose;
-        // Bearing, its (sin, cos) and the position of each sensor of a ring of `n`. The sonar
-        // and IR rings share them when they have as many sensors.
-        let ring = |n: usize| -> Vec<(f64, (f64, f64), [f64; 2])> {
+        // The (sin, cos) of each sensor's axis and its position, for a ring of `n`: the mount
+        // bearing's (sin, cos) rotated by the heading's, so one libm call per sensor and one
+        // for the pose instead of one per ray. The sonar and IR rings share them when they have
+        // as many sensors.
+        let (st, ct) = theta.sin_cos();
+        let rotate = |(s, c): (f64, f64), (sb, cb): (f64, f64)| (s * cb + c * sb, c * cb - s * sb);
+        let ring = |n: usize| -> Vec<((f64, f64), [f64; 2])> {
             (0..n)
                 .map(|i| {
-                    let phi = theta + TAU * i as f64 / n as f64;
-                    let (s, c) = phi.sin_cos();
-                    (phi, (s, c), [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
+                    let (s, c) = rotate((st, ct), (TAU * i as f64 / n as f64).sin_cos());
+                    ((s, c), [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
                 })
                 .collect()
         };
         // The nearest hit over a cone, from `start` (the range already known: the cone's axis
-        // ray, or the maximum): each ray need only search up to the nearest hit so far. A ray on
-        // the axis (offset exactly 0) reuses the bearing's sin_cos (same bits, one libm call
-        // fewer), or is skipped when `start` already is its range.
+        // ray, or the maximum): each ray need only search up to the nearest hit so far. Ray
+        // directions are the axis rotated by each offset's (sin, cos), computed once per cone.
+        // A ray on the axis (offset exactly 0) is skipped when `start` already is its range.
+        let cone_offsets = |cone: f64, rays: usize| -> Vec<(f64, (f64, f64))> {
+            ray_offsets(cone, rays).map(|off| (off, off.sin_cos())).collect()
+        };
         let nearest =
-            |(phi, axis, origin): (f64, (f64, f64), [f64; 2]), cone: f64, rays: usize, start: f64, axis_done: bool| {
-                ray_offsets(cone, rays).fold(start, |nearest, off| {
+            |(axis, origin): ((f64, f64), [f64; 2]), offsets: &[(f64, (f64, f64))], start: f64, axis_done: bool| {
+                offsets.iter().fold(start, |nearest, &(off, turn)| {
                     if off == 0.0 && axis_done {
                         return nearest;
                     }
-                    let (s, c) = if off == 0.0 { axis } else { (phi + off).sin_cos() };
+                    let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
                     world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
                 })
             };
+        let (sonar_offsets, ir_offsets) =
+            (cone_offsets(self.sonar_cone_rad, self.sonar_rays), cone_offsets(self.ir_beam_rad, self.ir_rays));
         let has_axis = |cone: f64, rays: usize| ray_offsets(cone, rays).any(|off| off == 0.0);
         let sonar_ring = ring(self.sonar_count);
         let (lo, hi, ir_max) = (self.sonar_min_range_m, self.sonar_max_range_m, self.ir_max_range_m);
@@ -223,7 +231,7 @@ impl Nomad200 {
         let axis_m: Vec<f64> = if sonar_axis {
             sonar_ring
                 .iter()
-                .map(|&(_, (s, c), origin)| world.cast_ray_unchecked(origin, [c, s], hi, known_only))
+                .map(|&((s, c), origin)| world.cast_ray_unchecked(origin, [c, s], hi, known_only))
                 .collect()
         } else {
             Vec::new()
@@ -238,7 +246,7 @@ impl Nomad200 {
             .enumerate()
             .map(|(i, &sensor)| {
                 let start = if sonar_axis { axis_m[i] } else { hi };
-                let r = nearest(sensor, self.sonar_cone_rad, self.sonar_rays, start, sonar_axis);
+                let r = nearest(sensor, &sonar_offsets, start, sonar_axis);
                 let e = noise(self.sonar_noise_m + self.sonar_noise_per_m * r);
                 if r >= hi {
                     hi
@@ -252,7 +260,7 @@ impl Nomad200 {
             .enumerate()
             .map(|(i, &sensor)| {
                 let start = if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
-                let r = nearest(sensor, self.ir_beam_rad, self.ir_rays, start, ir_shares_axis);
+                let r = nearest(sensor, &ir_offsets, start, ir_shares_axis);
                 let e = noise(self.ir_noise_m);
                 if r >= ir_max {
                     ir_max
