@@ -16,6 +16,7 @@ pub mod plan;
 pub mod ray_grid;
 pub mod rng;
 pub mod units;
+pub mod vfh;
 pub mod world;
 
 pub use error::{Error, Result};

@@ -16,13 +16,26 @@ where
 {
     match py.detach(|| catch_unwind(AssertUnwindSafe(work))) {
         Ok(result) => result.or_raise(),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            Err(FuzzyNavError::new_err(format!("internal error in fuzzynav (please report it): {what}")))
-        }
+        Err(panic) => Err(internal_error(panic)),
     }
+}
+
+/// Runs `work` holding the GIL, with the same panic and error handling as [`detach`]: for
+/// per-cycle calls of a few microseconds, where releasing and retaking the GIL would cost a
+/// good part of the work.
+pub fn attached<T>(work: impl FnOnce() -> fuzzynav_core::Result<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(work)) {
+        Ok(result) => result.or_raise(),
+        Err(panic) => Err(internal_error(panic)),
+    }
+}
+
+/// The `FuzzyNavError` for a caught panic.
+fn internal_error(panic: Box<dyn std::any::Any + Send>) -> PyErr {
+    let what = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string());
+    FuzzyNavError::new_err(format!("internal error in fuzzynav (please report it): {what}"))
 }

@@ -167,6 +167,12 @@ impl FromArg for usize {
     }
 }
 
+impl FromArg for u8 {
+    fn from_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Self> {
+        Ok(int_in(obj, field, 0, u8::MAX as i128, "[0, 255]")? as u8)
+    }
+}
+
 /// A pose `(x, y, theta)`: any sequence or array of three finite numbers.
 pub fn pose_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; 3]> {
     finite_numbers(obj, field, ["x", "y", "theta"])

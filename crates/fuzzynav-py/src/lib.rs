@@ -13,6 +13,7 @@ mod nf1;
 mod nomad200;
 mod plan;
 mod rng;
+mod vfh;
 mod world;
 
 use pyo3::prelude::*;
@@ -30,6 +31,9 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nf1::nf1, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_class::<plan::Plan>()?;
+    m.add_class::<vfh::Vfh>()?;
+    m.add_class::<vfh::Steering>()?;
+    m.add_class::<vfh::PolarHistogram>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -38,7 +38,7 @@ impl Scan {
 /// None (the default) takes SPEC §3's value.
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
 pub struct Nomad200 {
-    inner: CoreNomad200,
+    pub(crate) inner: CoreNomad200,
 }
 
 macro_rules! nomad200_class {
