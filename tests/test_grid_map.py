@@ -377,3 +377,13 @@ def test_load_png_matches_the_threshold_rule(
     np.testing.assert_array_equal(grid.occupancy, expected_trinary(pixels.tobytes(), width, height))
     assert math.isclose(grid.width_m, width * 0.1)
     assert math.isclose(grid.height_m, height * 0.1)
+
+
+def test_cell_indices_accept_numpy_integers_but_not_bools_or_floats() -> None:
+    grid = GridMap(np.zeros((4, 5), dtype=np.int8), 0.5, origin=(1.0, 2.0))
+    cells = np.argwhere(grid.free)
+    assert grid.cell_to_world(*cells[7]) == grid.cell_to_world(int(cells[7][0]), int(cells[7][1]))
+    assert grid.cell_to_world(np.uint8(3), np.int32(4)) == (3.25, 3.75)
+    for bad in (True, np.bool_(True), 1.0, np.float64(1.0)):
+        with pytest.raises(TypeError, match="row"):
+            grid.cell_to_world(bad, 0)  # type: ignore[arg-type]

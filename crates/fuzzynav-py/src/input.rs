@@ -120,12 +120,20 @@ pub fn finite(field: &str, value: f64) -> PyResult<f64> {
 /// included), `ConfigError` for an int out of range (pyo3's own conversion would raise
 /// `OverflowError` for a negative count).
 fn int_in(obj: &Bound<'_, PyAny>, field: &str, lo: i128, hi: i128, range: &str) -> PyResult<i128> {
-    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.is_instance_of::<pyo3::types::PyInt>() {
-        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-            "{field}: expected an integer, got {}",
-            short_repr(obj)
-        )));
+    let not_an_integer =
+        || pyo3::exceptions::PyTypeError::new_err(format!("{field}: expected an integer, got {}", short_repr(obj)));
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(not_an_integer());
     }
+    // Python ints as they are; other integers (numpy's int64, ...) through __index__, as
+    // `operator.index` does. numpy's bool_ has no __index__, so it stays refused.
+    let index;
+    let obj = if obj.is_instance_of::<pyo3::types::PyInt>() {
+        obj
+    } else {
+        index = obj.call_method0("__index__").map_err(|_| not_an_integer())?;
+        &index
+    };
     match obj.extract::<i128>() {
         Ok(v) if (lo..=hi).contains(&v) => Ok(v),
         _ => Err(config_error(field, short_repr(obj), &format!("must be an integer in {range}"))),
@@ -232,18 +240,6 @@ pub fn cell_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<(usize, usize)>
     if items.len() != 2 {
         return Err(config_error(field, short_repr(obj), "expected a (row, col) pair of integers"));
     }
-    let index = |i: usize| -> PyResult<usize> {
-        let item = &items[i];
-        // numpy integer scalars are not Python ints; take their value through __index__.
-        let item = if item.is_instance_of::<pyo3::types::PyInt>() || item.is_instance_of::<pyo3::types::PyBool>() {
-            item.clone()
-        } else {
-            match item.call_method0("__index__") {
-                Ok(v) => v,
-                Err(_) => item.clone(),
-            }
-        };
-        usize_arg(&item, &format!("{field}[{i}]"))
-    };
+    let index = |i: usize| usize_arg(&items[i], &format!("{field}[{i}]"));
     Ok((index(0)?, index(1)?))
 }
