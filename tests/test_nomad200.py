@@ -130,8 +130,10 @@ def brute_ranges(
     rays: int,
     max_range: float,
     known_only: bool,
+    turn: float = 0.0,
 ) -> NDArray[np.float64]:
-    """Per sensor: min over the cone's rays of World.cast_rays from the sensor's ring position."""
+    """Per sensor: min over the cone's rays of World.cast_rays from the sensor's ring position,
+    every ray turned by `turn` radians."""
     x, y, theta = pose
     origins, angles = [], []
     for i in range(count):
@@ -139,11 +141,23 @@ def brute_ranges(
         origin = (x + ring * math.cos(phi), y + ring * math.sin(phi))
         for off in cone_offsets(cone, rays):
             origins.append(origin)
-            angles.append(phi + off)
+            angles.append(phi + off + turn)
     out = world.cast_rays(
         np.array(origins).reshape(-1, 2), np.array(angles), max_range, known_only=known_only
     )
     return np.asarray(out.reshape(count, rays).min(axis=1), dtype=np.float64)
+
+
+def assert_within_rounding_of_brute_force(
+    got: NDArray[np.float64], ranges: list[NDArray[np.float64]], lo: float, hi: float
+) -> None:
+    """The scan builds each ray's direction by rotations (one sin_cos per sensor), the reference
+    by adding angles: the directions agree to ~1e-16 rad, which a grazing ray can turn into a
+    larger range difference. So each reading must lie within the span of the reference at the
+    exact angles and at angles turned by +-1e-12 rad (then saturated as the sensor does)."""
+    stack = np.clip(np.stack(ranges), lo, hi)
+    assert (got >= stack.min(axis=0) - 1e-12).all(), (got, stack)
+    assert (got <= stack.max(axis=0) + 1e-12).all(), (got, stack)
 
 
 @settings(max_examples=100, deadline=None)
@@ -176,17 +190,26 @@ def test_predict_equals_brute_force_over_cast_rays(
     world = demo_world()
     pose = (x, y, theta)
     scan = robot.predict(world, pose, known_only=known_only)
-    sonar = brute_ranges(
-        world, pose, 16, ring, robot.sonar_cone_rad, sonar_rays, robot.sonar_max_range_m, known_only
+    turns = (0.0, -1e-12, 1e-12)
+    sonar = [
+        brute_ranges(
+            world, pose, 16, ring, robot.sonar_cone_rad, sonar_rays, robot.sonar_max_range_m, known_only, t
+        )
+        for t in turns
+    ]
+    ir = [
+        brute_ranges(world, pose, 16, ring, robot.ir_beam_rad, ir_rays, robot.ir_max_range_m, known_only, t)
+        for t in turns
+    ]
+    assert_within_rounding_of_brute_force(
+        scan.sonar_m, sonar, robot.sonar_min_range_m, robot.sonar_max_range_m
     )
-    sonar = np.clip(sonar, robot.sonar_min_range_m, robot.sonar_max_range_m)
-    ir = brute_ranges(world, pose, 16, ring, robot.ir_beam_rad, ir_rays, robot.ir_max_range_m, known_only)
-    ir = np.clip(ir, 0.0, robot.ir_max_range_m)
-    # The scan turns each sensor's axis by the heading and each ray by its offset as rotations
-    # (one sin_cos per sensor, not per ray), so directions agree with theta + bearing + offset
-    # to rounding, not bit for bit.
-    np.testing.assert_allclose(scan.sonar_m, sonar, rtol=0.0, atol=1e-12)
-    np.testing.assert_allclose(scan.ir_m, ir, rtol=0.0, atol=1e-12)
+    assert_within_rounding_of_brute_force(scan.ir_m, ir, 0.0, robot.ir_max_range_m)
+    # Away from grazing rays the agreement is far tighter than the span allows.
+    assert (
+        np.median(np.abs(scan.sonar_m - np.clip(sonar[0], robot.sonar_min_range_m, robot.sonar_max_range_m)))
+        <= 1e-12
+    )
 
 
 def test_predict_default_is_known_only() -> None:

@@ -37,7 +37,9 @@ def cells_touched(grid: GridMap, p: NDArray[np.float64], q: NDArray[np.float64])
     """Cells a dense sampling of segment p -> q lands in (a subset of what the walk visits)."""
     out = set()
     for t in np.linspace(0.0, 1.0, 2000):
-        cell = grid.world_to_cell(*(p + t * (q - p)))
+        # (1 - t) p + t q lands exactly on both end points; p + t (q - p) can miss q by a
+        # rounding and fall in the cell next to it when q lies on a cell edge.
+        cell = grid.world_to_cell(*((1.0 - t) * p + t * q))
         if cell is not None:
             out.add(cell)
     return out

@@ -173,7 +173,11 @@ def check_contact(contact: Contact, ccw: NDArray[np.float64], q: NDArray[np.floa
             continue
         expected = []
         if near.signed_distance > -TOL and near.distances[i] > 0.0:
-            expected.append((q - near.points[i]) / near.distances[i])
+            # Scaled before normalizing: a subnormal offset (hypothesis found a centre 5e-324
+            # from a corner) would not normalize to unit length directly.
+            offset = q - near.points[i]
+            offset = offset / np.abs(offset).max()
+            expected.append(offset / np.hypot(*offset))
         if near.signed_distance <= TOL:
             expected.append(near.normals[i])
         ok = ok or any(bool(np.hypot(*(normal - e)) <= 1e-7) for e in expected)
