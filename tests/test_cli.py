@@ -118,3 +118,53 @@ def test_demo_refuses_a_bad_seed(runner: CliRunner) -> None:
     result = runner.invoke(app, ["demo", "--seed", "-1"])
     assert result.exit_code != 0
     assert "seed" in result.output + str(result.exception)
+
+
+SUBGOAL_ROW = re.compile(r"^\W*(\d+)\s*\W\s*(\d+\.\d{3})\s*\W\s*(\d+\.\d{3})\s*\W\s*(\d+\.\d{3})\W*$")
+
+
+def subgoal_rows(output: str) -> list[tuple[int, float, float, float]]:
+    rows = []
+    for line in output.splitlines():
+        m = SUBGOAL_ROW.match(line)
+        if m:
+            i, x, y, leg = m.groups()
+            rows.append((int(i), float(x), float(y), float(leg)))
+    return rows
+
+
+def test_plan_on_the_demo_room_ends_at_the_goal_and_matches_the_api(runner: CliRunner) -> None:
+    from fuzzynav import plan
+    from fuzzynav.demo import demo_world
+
+    result = runner.invoke(app, ["plan"], terminal_width=120)
+    assert result.exit_code == 0, result.output
+    rows = subgoal_rows(result.output)
+    expected = plan(demo_world().rasterize(0.1), (4.0, 4.0), (9.0, 7.0), 0.2625)
+    assert [(x, y) for _, x, y, _ in rows] == [
+        (round(x, 3), round(y, 3)) for x, y in expected.subgoals_xy.tolist()
+    ]
+    assert rows[-1][1:3] == (9.0, 7.0)
+    assert f"{expected.length_m:.3f} m" in result.output
+
+
+def test_plan_on_a_real_building_map(runner: CliRunner) -> None:
+    args = ["plan", "--map", str(depot_yaml()), "--start", "24.425", "11.625", "--goal", "3.625", "14.275"]
+    result = runner.invoke(app, args, terminal_width=120)
+    assert result.exit_code == 0, result.output
+    rows = subgoal_rows(result.output)
+    assert len(rows) >= 2
+    assert rows[-1][1:3] == (3.625, 14.275)
+    assert "0.05 m" in result.output  # the depot's cells
+
+
+def test_plan_errors_exit_with_status_2_and_one_line(runner: CliRunner) -> None:
+    # Inside the demo's unknown box: not in the robot's map, so it plans from there.
+    result = runner.invoke(app, ["plan", "--start", "5.3", "4.0"])
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["plan", "--start", "1.5", "1.5"], terminal_width=200)
+    assert result.exit_code == 2
+    assert "PlanningError: start: start (1.5, 1.5) is in an obstacle" in result.output
+    result = runner.invoke(app, ["plan", "--map", str(depot_yaml())])
+    assert result.exit_code == 2
+    assert "--map needs --start and --goal" in result.output

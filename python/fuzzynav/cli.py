@@ -2,20 +2,21 @@
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from fuzzynav._fuzzynav import FuzzyNavError
-from fuzzynav.demo import DEFAULT_POSE, run_demo
+from fuzzynav._fuzzynav import FuzzyNavError, GridMap, Nomad200, plan
+from fuzzynav.demo import DEFAULT_POSE, demo_world, run_demo
 
 app = typer.Typer(
     help=(
         "fuzzynav: fuzzy behavior arbitration for a Nomad 200 robot in partially known worlds.\n\n"
         "Start with `fuzzynav demo`: it builds a small room, puts the robot in it and prints one "
-        "reading of its 16 sonars, 16 infrared sensors and 20 bumper switches."
+        "reading of its 16 sonars, 16 infrared sensors and 20 bumper switches. `fuzzynav plan` "
+        "plans a path with NF1 in the same room or on a ROS map file and prints its subgoals."
     ),
     no_args_is_help=True,
     add_completion=False,
@@ -25,6 +26,12 @@ app = typer.Typer(
 @app.callback()
 def main() -> None:
     """Fuzzy behavior arbitration for mobile robots."""
+
+
+def fail(error: FuzzyNavError) -> NoReturn:
+    """Prints a fuzzynav error as one line and exits with status 2."""
+    Console(stderr=True).print(f"[bold red]error:[/] {type(error).__name__}: {error}")
+    raise typer.Exit(code=2) from error
 
 
 @app.command()
@@ -53,8 +60,7 @@ def demo(
     try:
         result = run_demo(seed=seed, pose=(x, y, math.radians(theta_deg)), map_path=map_path)
     except FuzzyNavError as error:
-        Console(stderr=True).print(f"[bold red]error:[/] {type(error).__name__}: {error}")
-        raise typer.Exit(code=2) from error
+        fail(error)
     table = Table(title=f"Nomad 200 at ({x:.2f} m, {y:.2f} m, {theta_deg:.1f} deg), seed {seed}")
     for column in ("sensor", "bearing deg", "sonar m", "predicted m", "IR m"):
         table.add_column(column, justify="right")
@@ -66,3 +72,60 @@ def demo(
     closed = [str(i) for i, b in enumerate(scan.bumper) if b]
     console.print(f"bumper switches closed: {', '.join(closed) if closed else 'none'}")
     console.print(f"world: {len(result.world)} obstacles (4 walls), bounds {result.world.bounds}")
+
+
+DEFAULT_GOAL = (9.0, 7.0)
+
+
+@app.command(name="plan")
+def plan_command(
+    start: Annotated[
+        tuple[float, float] | None,
+        typer.Option(help="Start x y in metres; default the demo's robot position (needs it with --map)."),
+    ] = None,
+    goal: Annotated[
+        tuple[float, float] | None,
+        typer.Option(help="Goal x y in metres; default (9, 7) in the demo room (needs it with --map)."),
+    ] = None,
+    map_path: Annotated[
+        Path | None,
+        typer.Option("--map", help="Plan on a ROS map_server map (YAML + PGM/PNG) instead of the demo room."),
+    ] = None,
+    radius_m: Annotated[
+        float | None, typer.Option(help="Robot radius in metres; default the Nomad 200's 0.2625.")
+    ] = None,
+    margin_m: Annotated[float, typer.Option(help="Clearance kept beyond the radius, metres.")] = 0.05,
+) -> None:
+    """Plan a path with NF1 on the robot's map and print its subgoals (behavior RP).
+
+    The map's obstacles (and unknown cells) are grown by radius + margin, the NF1 wavefront runs
+    from the goal, the path descends it from the start and is cut into straight collision-free
+    segments whose end points are the subgoals. A start or goal in an obstacle, off the map or
+    cut off from the other is reported as a PlanningError (exit status 2).
+    """
+    if map_path is not None and (start is None or goal is None):
+        raise typer.BadParameter("--map needs --start and --goal", param_hint="--start/--goal")
+    start_xy = start if start is not None else (DEFAULT_POSE[0], DEFAULT_POSE[1])
+    goal_xy = goal if goal is not None else DEFAULT_GOAL
+    radius = radius_m if radius_m is not None else Nomad200().body_radius_m
+    try:
+        grid = GridMap.load(map_path) if map_path is not None else demo_world().rasterize(0.1)
+        result = plan(grid, start_xy, goal_xy, radius, margin_m)
+    except FuzzyNavError as error:
+        fail(error)
+    where = str(map_path) if map_path is not None else "the demo room's known map"
+    table = Table(title=f"NF1 plan on {where}, {grid.shape[0]} x {grid.shape[1]} cells of {grid.cell_m} m")
+    for column in ("subgoal", "x m", "y m", "leg m"):
+        table.add_column(column, justify="right")
+    previous = start_xy
+    for i, (sx, sy) in enumerate(result.subgoals_xy.tolist()):
+        leg = math.dist(previous, (sx, sy))
+        table.add_row(str(i + 1), f"{sx:.3f}", f"{sy:.3f}", f"{leg:.3f}")
+        previous = (sx, sy)
+    console = Console()
+    console.print(table)
+    console.print(
+        f"from ({start_xy[0]:.3f}, {start_xy[1]:.3f}) to ({goal_xy[0]:.3f}, {goal_xy[1]:.3f}): "
+        f"{len(result.subgoals_xy)} subgoals, {result.length_m:.3f} m, "
+        f"{len(result.path_cells)} path cells, clearance {radius + margin_m:.4f} m"
+    )
