@@ -1,15 +1,18 @@
 """Type stub of the native module; mypy.stubtest keeps it honest."""
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import SupportsIndex, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "BatchEvaluation",
     "ConfigError",
     "Contact",
+    "Engine",
+    "Evaluation",
     "FuzzyNavError",
     "GridMap",
     "MapError",
@@ -318,3 +321,46 @@ def plan(
     sensed: ArrayLike | None = None,
     unknown_is_occupied: bool = True,
 ) -> Plan: ...
+
+@final
+class Evaluation:
+    @property
+    def term_degrees(self) -> NDArray[np.float64]: ...
+    @property
+    def rule_strengths(self) -> NDArray[np.float64]: ...
+    @property
+    def decision(self) -> int: ...
+    @property
+    def terms(self) -> list[str]: ...
+
+@final
+class BatchEvaluation:
+    @property
+    def term_degrees(self) -> NDArray[np.float64]: ...
+    @property
+    def rule_strengths(self) -> NDArray[np.float64]: ...
+    @property
+    def decisions(self) -> NDArray[np.int64]: ...
+    @property
+    def terms(self) -> list[str]: ...
+
+@final
+class Engine:
+    @staticmethod
+    def from_fll(path: str | os.PathLike[str]) -> Engine: ...
+    @staticmethod
+    def from_fll_text(text: str) -> Engine: ...
+    def to_fll(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def inputs(self) -> list[str]: ...
+    @property
+    def output(self) -> str: ...
+    @property
+    def terms(self) -> list[str]: ...
+    @property
+    def n_rules(self) -> int: ...
+    def evaluate(self, x: Mapping[str, float] | ArrayLike) -> Evaluation: ...
+    def evaluate_batch(self, x: ArrayLike) -> BatchEvaluation: ...
+    def defuzzify(self, term_degrees: ArrayLike) -> float: ...

@@ -2,10 +2,13 @@
 //!
 //! Exact 2-D world geometry with fast ray casting ([`world`]), occupancy grids and the ROS
 //! map_server format ([`grid_map`], [`map_yaml`]), the run's random generator ([`rng`]) and the
-//! Nomad 200 sensor ring ([`nomad200`]). It knows nothing of Python; `fuzzynav-py` binds it.
+//! Nomad 200 sensor ring ([`nomad200`]), and the fuzzy controller's engine ([`fuzzy`]) with its
+//! fuzzylite-language rule files ([`fll`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
 pub mod c_space;
 pub mod error;
+pub mod fll;
+pub mod fuzzy;
 pub mod geometry;
 pub mod grid_map;
 pub mod grid_walk;

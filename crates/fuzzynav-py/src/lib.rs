@@ -7,6 +7,7 @@
 
 mod detach;
 mod errors;
+mod fuzzy;
 mod grid_map;
 mod input;
 mod nf1;
@@ -34,6 +35,9 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vfh::Vfh>()?;
     m.add_class::<vfh::Steering>()?;
     m.add_class::<vfh::PolarHistogram>()?;
+    m.add_class::<fuzzy::Engine>()?;
+    m.add_class::<fuzzy::Evaluation>()?;
+    m.add_class::<fuzzy::BatchEvaluation>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
