@@ -196,3 +196,49 @@ def test_malformed_fll_names_the_line(fll_text: str, edit: tuple[str, str], line
 def test_missing_file_is_a_config_error_naming_the_path(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"^path = .*absent\.fll: cannot read the FLL file"):
         Engine.from_fll(tmp_path / "absent.fll")
+
+
+MONOTONE_FLL = """Engine: monotone
+InputVariable: A
+  range: 0.000 1.000
+  term: RISE Ramp 0.100 0.900
+  term: PEAK Triangle 0.000 1.000 1.000
+InputVariable: B
+  range: 0.000 1.000
+  term: RISE Ramp 0.200 0.700
+  term: HIGH Trapezoid 0.300 0.600 1.000 1.000
+OutputVariable: Y
+  range: 0.000 1.000
+  term: LOW Constant 0.000
+  term: MID Constant 0.500
+  term: TOP Constant 1.000
+RuleBlock: rules
+  conjunction: {conjunction}
+  disjunction: Maximum
+  rule: if A is RISE and B is RISE then Y is LOW
+  rule: if A is PEAK and B is HIGH then Y is MID with 0.8
+  rule: if (A is RISE or B is HIGH) and A is PEAK then Y is TOP
+"""
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.sampled_from(["Minimum", "AlgebraicProduct"]),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 1.0),
+    st.booleans(),
+)
+def test_raising_an_antecedent_membership_never_lowers_a_rule_strength(
+    conjunction: str, low: float, high: float, other: float, raise_a: bool
+) -> None:
+    # Every term of this controller rises with its input, so a larger input raises each
+    # antecedent's membership; without NOT, no rule's strength may fall.
+    engine = Engine.from_fll_text(MONOTONE_FLL.replace("{conjunction}", conjunction))
+    low, high = sorted((low, high))
+    before = [low, other] if raise_a else [other, low]
+    after = [high, other] if raise_a else [other, high]
+    s0 = engine.evaluate(np.array(before)).rule_strengths
+    s1 = engine.evaluate(np.array(after)).rule_strengths
+    assert (s1 >= s0).all(), (before, after, s0, s1)
+    assert ((s1 >= 0.0) & (s1 <= 1.0)).all()
