@@ -602,19 +602,19 @@ pub fn to_fll(engine: &Engine) -> String {
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::path::PathBuf;
 
     /// The shared fuzzy references, relative to the crate directory.
     const FUZZY_REL: &str = "../../../shared/reference/fuzzy";
 
-    fn reference(name: &str) -> String {
+    pub(crate) fn reference(name: &str) -> String {
         std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(FUZZY_REL).join(name)).unwrap()
     }
 
     /// Numbers of `"key": [[...], ...]` in the expected JSON, without a JSON dependency.
-    fn matrix(json: &str, key: &str) -> Vec<Vec<f64>> {
+    pub(crate) fn matrix(json: &str, key: &str) -> Vec<Vec<f64>> {
         let start = json.find(&format!("\"{key}\"")).unwrap();
         let open = start + json[start..].find('[').unwrap();
         let mut depth = 0;

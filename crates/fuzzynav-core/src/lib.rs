@@ -7,6 +7,7 @@
 
 pub mod c_space;
 pub mod error;
+pub mod fis;
 pub mod fll;
 pub mod fuzzy;
 pub mod geometry;

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use fuzzynav_core::fll;
 use fuzzynav_core::fuzzy::Engine as CoreEngine;
+use fuzzynav_core::{fis, fll};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyList, PyMapping, PyString, PyTuple};
@@ -113,6 +113,16 @@ impl Engine {
             crate::errors::config_error("path", path.display(), &format!("cannot read the FLL file: {e}"))
         })?;
         let inner = detach(py, || fll::from_fll(&text))?;
+        Ok(Engine { inner })
+    }
+
+    /// Reads a MATLAB `.fis` file (Mamdani, or zero-order Sugeno with constant outputs).
+    #[staticmethod]
+    fn from_fis(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            crate::errors::config_error("path", path.display(), &format!("cannot read the FIS file: {e}"))
+        })?;
+        let inner = detach(py, || fis::from_fis(&text))?;
         Ok(Engine { inner })
     }
 
