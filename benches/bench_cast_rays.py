@@ -51,20 +51,17 @@ os.environ["RAYON_NUM_THREADS"] = "1"
 
 import argparse
 import gc
-import json
 import math
-import platform
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import fuzzynav
 import numpy as np
 import shapely
+from bench_support import DisagreementError, arena, machine, verdict, write_json
 from fuzzynav import Nomad200, Rng, World
 from numpy.typing import NDArray
 from rich.console import Console
@@ -117,22 +114,6 @@ QUICK = Settings(
 
 
 # --- worlds, mirroring crates/fuzzynav-core/benches/cast_rays.rs -------------------------------
-
-
-def arena(obstacles: int, rng: Rng) -> World:
-    """The Rust bench's arena: 20 m x 20 m, alternating boxes and hexagons, same draw order."""
-    world = World(20.0, 20.0)
-    for i in range(obstacles):
-        cx, cy = rng.uniform(0.5, 19.5), rng.uniform(0.5, 19.5)
-        size = rng.uniform(0.2, 1.2)
-        if i % 2 == 0:
-            aspect = rng.uniform(0.3, 1.0)
-            world.add_box(cx - size / 2, cy - aspect * size / 2, cx + size / 2, cy + aspect * size / 2)
-        else:
-            phase = rng.uniform(0.0, 1.0)
-            a = [(k + phase) * math.tau / 6.0 for k in range(6)]
-            world.add_polygon([[cx + size / 2 * math.cos(t), cy + size / 2 * math.sin(t)] for t in a])
-    return world
 
 
 def free_points(world: World, n: int, rng: Rng) -> F64:
@@ -300,10 +281,6 @@ def best_of(work: Callable[[], object], repeats: int) -> float:
     return best
 
 
-class DisagreementError(Exception):
-    """A peer and fuzzynav differ beyond the tolerance."""
-
-
 def check_rays(what: str, origins: F64, angles: F64, ours: F64, theirs: F64) -> float:
     """Max abs difference of two distance arrays; raises ``DisagreementError`` naming the worst ray."""
     diff = np.abs(ours - theirs)
@@ -328,11 +305,6 @@ def si(x: float) -> str:
         if abs(x) >= factor:
             return f"{x / factor:.3g} {prefix}"
     return f"{x:.3g}"
-
-
-def verdict(met: bool) -> str:
-    """PASS or MISS, coloured."""
-    return "[green]PASS[/green]" if met else "[red]MISS[/red]"
 
 
 # --- the two benchmarks ------------------------------------------------------------------------
@@ -575,41 +547,6 @@ def render(
     out.print(goal_table)
 
 
-def write_json(path: Path, payload: dict[str, Any]) -> None:
-    """Writes ``payload`` to ``path`` atomically (temp file in the same directory + os.replace)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(payload, f, indent=2)
-            f.write("\n")
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def machine() -> dict[str, Any]:
-    """What the figures were measured on."""
-    cpu = platform.processor()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "shapely": shapely.__version__,
-        "fuzzynav": fuzzynav.__version__,
-        "platform": platform.platform(),
-        "cpu": cpu,
-        "cpus": os.cpu_count(),
-        "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-    }
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
     parser.add_argument("--quick", action="store_true", help="smoke run: fewer rays, calls and repeats")
@@ -620,7 +557,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cfg = QUICK if args.quick else FULL
     out = Console(width=None if sys.stdout.isatty() else 132)
     log = Console(stderr=True, log_path=False)
-    meta = machine()
+    meta = machine(numpy=np.__version__, shapely=shapely.__version__)
     started = time.perf_counter()
     try:
         cast = [bench_cast_rays(k, cfg, log) for k in OBSTACLE_COUNTS]

@@ -57,11 +57,8 @@ os.environ["RAYON_NUM_THREADS"] = "1"
 
 import argparse
 import gc
-import json
 import math
-import platform
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -71,6 +68,7 @@ from typing import Any
 
 import fuzzynav
 import numpy as np
+from bench_support import DisagreementError, load_average, machine, verdict, write_json
 from fuzzynav import Rng
 from numpy.typing import NDArray
 from rich.console import Console
@@ -225,10 +223,6 @@ def best_of(work: Callable[[], object], warmup_s: float, repeats: int, min_repea
     return Timing(best_s=best, calls_per_repeat=calls, repeats=repeats, warmup_s=warmup_s)
 
 
-class DisagreementError(Exception):
-    """A peer's field differs from fuzzynav's."""
-
-
 def check_equal(what: str, ours: F64, theirs: F64) -> None:
     """Raises ``DisagreementError`` naming the first differing cell unless the arrays are identical."""
     if ours.shape != theirs.shape or ours.dtype != theirs.dtype:
@@ -255,11 +249,6 @@ def figures(timing: Timing, cells: int) -> dict[str, Any]:
         "repeats": timing.repeats,
         "warmup_s": timing.warmup_s,
     }
-
-
-def verdict(met: bool) -> str:
-    """PASS or MISS, coloured."""
-    return "[green]PASS[/green]" if met else "[red]MISS[/red]"
 
 
 # --- the benchmark -----------------------------------------------------------------------------
@@ -395,46 +384,6 @@ def render(out: Console, grids: list[dict[str, Any]], goals: list[dict[str, Any]
     out.print(goal_table)
 
 
-def write_json(path: Path, payload: dict[str, Any]) -> None:
-    """Writes ``payload`` to ``path`` atomically (temp file in the same directory + os.replace)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(payload, f, indent=2)
-            f.write("\n")
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def load_average() -> list[float] | None:
-    """The 1, 5 and 15 minute load averages, if the platform has them."""
-    return list(os.getloadavg()) if hasattr(os, "getloadavg") else None
-
-
-def machine() -> dict[str, Any]:
-    """What the figures were measured on."""
-    cpu = platform.processor()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scikit-image": metadata.version("scikit-image"),
-        "fuzzynav": fuzzynav.__version__,
-        "platform": platform.platform(),
-        "cpu": cpu,
-        "cpus": os.cpu_count(),
-        "load_average_at_start": load_average(),
-    }
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
     parser.add_argument("--quick", action="store_true", help="smoke run: 100² and 500² only, fewer repeats")
@@ -445,7 +394,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cfg = QUICK if args.quick else FULL
     out = Console(width=None if sys.stdout.isatty() else 132)
     log = Console(stderr=True, log_path=False)
-    meta = machine()
+    meta = machine(numpy=np.__version__, **{"scikit-image": metadata.version("scikit-image")})
     started = time.perf_counter()
     try:
         grids = [bench_grid(side, cfg, log) for side in cfg.sides]

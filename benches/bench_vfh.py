@@ -46,19 +46,16 @@ os.environ["VECLIB_MAXIMUM_THREADS"] = "1"
 
 import argparse
 import gc
-import json
 import math
-import platform
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import fuzzynav
 import numpy as np
+from bench_support import DisagreementError, arena, machine, write_json
 from fuzzynav import GridMap, Nomad200, Rng, Scan, Steering, Vfh, World
 from numpy.typing import NDArray
 from rich.console import Console
@@ -94,22 +91,6 @@ QUICK = Settings(cycles=40, repeats=2)
 
 
 # --- world and trajectory, mirroring crates/fuzzynav-core/benches/vfh.rs ------------------------
-
-
-def arena(obstacles: int, rng: Rng) -> World:
-    """The 20 m x 20 m arena of the Rust benches: alternating boxes and hexagons, same draw order."""
-    world = World(20.0, 20.0)
-    for i in range(obstacles):
-        cx, cy = rng.uniform(0.5, 19.5), rng.uniform(0.5, 19.5)
-        size = rng.uniform(0.2, 1.2)
-        if i % 2 == 0:
-            aspect = rng.uniform(0.3, 1.0)
-            world.add_box(cx - size / 2, cy - aspect * size / 2, cx + size / 2, cy + aspect * size / 2)
-        else:
-            phase = rng.uniform(0.0, 1.0)
-            a = [(k + phase) * math.tau / 6.0 for k in range(6)]
-            world.add_polygon([[cx + size / 2 * math.cos(t), cy + size / 2 * math.sin(t)] for t in a])
-    return world
 
 
 def trajectory(world: World, legs: int, rng: Rng) -> list[Pose]:
@@ -379,10 +360,6 @@ class NumpyVfh:
 # --- checks and timing ---------------------------------------------------------------------------
 
 
-class DisagreementError(Exception):
-    """The peer and fuzzynav differ beyond the tolerance."""
-
-
 def check_cycle(
     i: int, vfh: Vfh, peer: NumpyVfh, ours: Steering, theirs: PeerSteering, hs: F64, pose: Pose
 ) -> float:
@@ -575,40 +552,6 @@ def render(out: Console, r: dict[str, Any]) -> list[dict[str, Any]]:
     return goals
 
 
-def write_json(path: Path, payload: dict[str, Any]) -> None:
-    """Writes ``payload`` to ``path`` atomically (temp file in the same directory + os.replace)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(payload, f, indent=2)
-            f.write("\n")
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def machine() -> dict[str, Any]:
-    """What the figures were measured on."""
-    cpu = platform.processor()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "fuzzynav": fuzzynav.__version__,
-        "platform": platform.platform(),
-        "cpu": cpu,
-        "cpus": os.cpu_count(),
-        "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-    }
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
     parser.add_argument("--quick", action="store_true", help="smoke run: fewer cycles and repeats")
@@ -619,7 +562,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cfg = QUICK if args.quick else FULL
     out = Console(width=None if sys.stdout.isatty() else 132)
     log = Console(stderr=True, log_path=False)
-    meta = machine()
+    meta = machine(numpy=np.__version__)
     started = time.perf_counter()
     try:
         result = run(cfg, log)
