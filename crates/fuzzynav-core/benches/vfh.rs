@@ -10,35 +10,15 @@
 
 #![allow(clippy::expect_used)]
 
+mod common;
+
+use common::arena;
 use criterion::{criterion_group, criterion_main, Criterion};
 use fuzzynav_core::nomad200::{Nomad200, Pose, Scan};
 use fuzzynav_core::rng::Rng;
 use fuzzynav_core::vfh::{Vfh, VfhParams};
 use fuzzynav_core::world::World;
 use std::hint::black_box;
-
-fn arena(obstacles: usize, rng: &mut Rng) -> World {
-    let mut world = World::new(20.0, 20.0).expect("arena");
-    for i in 0..obstacles {
-        let (cx, cy) = (rng.uniform(0.5, 19.5), rng.uniform(0.5, 19.5));
-        let size = rng.uniform(0.2, 1.2);
-        if i % 2 == 0 {
-            let aspect = rng.uniform(0.3, 1.0);
-            world.add_box(cx - size / 2.0, cy - aspect * size / 2.0, cx + size / 2.0, cy + aspect * size / 2.0, true)
-        } else {
-            let phase = rng.uniform(0.0, 1.0);
-            let hexagon: Vec<[f64; 2]> = (0..6)
-                .map(|k| {
-                    let a = (k as f64 + phase) * std::f64::consts::TAU / 6.0;
-                    [cx + size / 2.0 * a.cos(), cy + size / 2.0 * a.sin()]
-                })
-                .collect();
-            world.add_polygon(&hexagon, true)
-        }
-        .expect("obstacle");
-    }
-    world
-}
 
 /// Poses every 0.05 m along straight legs between random points, heading along the leg,
 /// keeping only those with 0.3 m of clearance.
