@@ -33,6 +33,7 @@
 //! ```
 
 use crate::error::{show, Error, Result};
+use crate::fuzzy_program::Program;
 
 /// A membership function, evaluated analytically.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,19 +93,9 @@ impl Shape {
                 if start == end {
                     0.0
                 } else if start < end {
-                    if x <= start {
-                        0.0
-                    } else if x >= end {
-                        1.0
-                    } else {
-                        (x - start) / (end - start)
-                    }
-                } else if x >= start {
-                    0.0
-                } else if x <= end {
-                    1.0
+                    unit_clamp((x - start) / (end - start))
                 } else {
-                    (start - x) / (start - end)
+                    unit_clamp((start - x) / (start - end))
                 }
             }
             Shape::Gaussian { mean, sigma } => {
@@ -159,17 +150,27 @@ impl Shape {
 }
 
 /// The trapezoid membership of the SPEC: plateau `[b, c]` closed, shoulders included.
+///
+/// Written without branches on `x` (the side is a select, the saturation a min and a max), so
+/// a batch of random inputs costs no mispredictions. The values are those of the plain
+/// definition, bit for bit: left of `b` it is `(x - a) / (b - a)` clamped to `[0, 1]`, which is
+/// 0 left of `a`; from `b` on `(d - x) / (d - c)` clamped, which is at least 1 up to `c` and
+/// below 0 right of `d`. A vertical shoulder divides by 0: `±inf` saturates, and the `0 / 0` at
+/// the shoulder's own edge is NaN, which `f64::min` drops in favour of 1 (the plateau includes
+/// the edge).
 #[inline]
-fn trapezoid(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
-    if x < a || x > d {
-        0.0
-    } else if x < b {
-        (x - a) / (b - a)
-    } else if x <= c {
-        1.0
-    } else {
-        (d - x) / (d - c)
-    }
+pub(crate) fn trapezoid(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let left = x < b;
+    let num = if left { x - a } else { d - x };
+    let den = if left { b - a } else { d - c };
+    unit_clamp(num / den)
+}
+
+/// `r` clamped to `[0, 1]`, NaN to 1 (see [`trapezoid`]).
+#[inline]
+#[allow(clippy::manual_clamp, reason = "clamp keeps NaN; this must map it to 1")]
+pub(crate) fn unit_clamp(r: f64) -> f64 {
+    r.min(1.0).max(0.0)
 }
 
 /// A named membership function with a height (the membership is scaled by it).
@@ -376,25 +377,6 @@ pub enum Expr {
 }
 
 impl Expr {
-    /// The degree of the antecedent for inputs `x` (already checked).
-    #[inline]
-    fn degree(&self, inputs: &[InputVariable], x: &[f64], and: TNorm, or: SNorm) -> f64 {
-        match self {
-            Expr::Is { var, term, negated } => {
-                let v = &inputs[*var];
-                let mu = v.terms[*term].membership(v.locked(x[*var]));
-                if *negated {
-                    1.0 - mu
-                } else {
-                    mu
-                }
-            }
-            Expr::Any { .. } => 1.0,
-            Expr::And(l, r) => and.apply(l.degree(inputs, x, and, or), r.degree(inputs, x, and, or)),
-            Expr::Or(l, r) => or.apply(l.degree(inputs, x, and, or), r.degree(inputs, x, and, or)),
-        }
-    }
-
     /// Checks the variable and term indices.
     fn validate(&self, inputs: &[InputVariable], field: &str) -> Result<()> {
         let var_ok = |var: usize| {
@@ -486,6 +468,7 @@ pub struct Engine {
     output: OutputVariable,
     blocks: Vec<RuleBlock>,
     n_rules: usize,
+    program: Program,
 }
 
 /// The result of one evaluation.
@@ -564,7 +547,8 @@ impl Engine {
             }
         }
         let n_rules = blocks.iter().map(|b| b.rules.len()).sum();
-        Ok(Engine { name: name.into(), description: String::new(), inputs, output, blocks, n_rules })
+        let program = Program::compile(&inputs, &blocks, output.aggregation);
+        Ok(Engine { name: name.into(), description: String::new(), inputs, output, blocks, n_rules, program })
     }
 
     /// The input variables, in input order.
@@ -612,7 +596,7 @@ impl Engine {
             return Err(Error::config("x", format!("{} values", x.len()), format!("expected {}", self.inputs.len())));
         }
         if let Some(i) = x.iter().position(|v| v.is_nan()) {
-            return Err(Error::config(&self.inputs[i].name, "NaN", "an input must not be NaN"));
+            return Err(self.nan_error(i, None));
         }
         if term_degrees.len() != self.n_terms() || rule_strengths.len() != self.n_rules {
             return Err(Error::config(
@@ -621,30 +605,23 @@ impl Engine {
                 format!("expected {} terms, {} rules", self.n_terms(), self.n_rules),
             ));
         }
-        term_degrees.fill(0.0);
-        let aggregate = self.output.aggregation;
-        let mut strengths = rule_strengths.iter_mut();
-        for block in &self.blocks {
-            for rule in &block.rules {
-                let strength = if block.enabled {
-                    rule.weight * rule.antecedent.degree(&self.inputs, x, block.conjunction, block.disjunction)
-                } else {
-                    0.0
-                };
-                if let Some(s) = strengths.next() {
-                    *s = strength;
-                }
-                for &t in &rule.consequents {
-                    term_degrees[t] = aggregate.apply(term_degrees[t], strength);
-                }
-            }
-        }
+        // Scratch on the stack for the usual small engine, on the heap past that.
+        let mut stack = [0.0; 64];
+        let mut heap = Vec::new();
+        let n_slots = self.program.n_slots();
+        let slots = if n_slots <= stack.len() {
+            &mut stack[..n_slots]
+        } else {
+            heap.resize(n_slots, 0.0);
+            &mut heap[..]
+        };
+        self.program.run(x, slots, term_degrees, rule_strengths);
         Ok(decide(term_degrees))
     }
 
     /// Evaluates `rows` points, `x` row-major (rows × n_inputs), into flat row-major buffers
-    /// (rows × n_terms, rows × n_rules, rows). No allocation per row. A NaN stops the batch
-    /// with an error naming the variable and the row.
+    /// (rows × n_terms, rows × n_rules, rows). No allocation per row. A NaN anywhere refuses
+    /// the batch before anything is evaluated, with an error naming the variable and the row.
     pub fn evaluate_batch(
         &self,
         x: &[f64],
@@ -661,29 +638,19 @@ impl Engine {
                 format!("expected rows × {n_in} inputs with matching output buffers"),
             ));
         }
-        if n_in == 0 {
-            for (row, d) in decisions.iter_mut().enumerate() {
-                *d = self.evaluate_into(
-                    &[],
-                    &mut term_degrees[row * n_t..(row + 1) * n_t],
-                    &mut rule_strengths[row * n_r..(row + 1) * n_r],
-                )?;
-            }
-            return Ok(());
-        }
-        let terms = term_degrees.chunks_exact_mut(n_t.max(1));
-        let rules = rule_strengths.chunks_mut(n_r.max(1)).map(Some).chain(std::iter::repeat_with(|| None));
-        for (row, (((xi, td), rs), d)) in x.chunks_exact(n_in).zip(terms).zip(rules).zip(decisions).enumerate() {
-            let mut empty: [f64; 0] = [];
-            let rs = rs.unwrap_or(&mut empty);
-            *d = self.evaluate_into(xi, td, rs).map_err(|e| match e {
-                Error::Config { field, value, reason } if value == "NaN" => {
-                    Error::Config { field, value, reason: format!("{reason} (row {row})") }
-                }
-                other => other,
-            })?;
-        }
+        self.program
+            .run_batch(x, term_degrees, rule_strengths, decisions)
+            .map_err(|i| self.nan_error(i % n_in.max(1), Some(i / n_in.max(1))))?;
         Ok(())
+    }
+
+    /// The error for a NaN in input `input` (of batch row `row`).
+    fn nan_error(&self, input: usize, row: Option<usize>) -> Error {
+        let reason = match row {
+            Some(row) => format!("an input must not be NaN (row {row})"),
+            None => "an input must not be NaN".to_string(),
+        };
+        Error::config(&self.inputs[input].name, "NaN", reason)
     }
 }
 
@@ -801,6 +768,64 @@ fn weighted_mean(num: f64, den: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// The trapezoid and ramp by their plain definitions, with branches.
+    fn trapezoid_reference(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
+        if x < a || x > d {
+            0.0
+        } else if x < b {
+            (x - a) / (b - a)
+        } else if x <= c {
+            1.0
+        } else {
+            (d - x) / (d - c)
+        }
+    }
+
+    fn ramp_reference(x: f64, start: f64, end: f64) -> f64 {
+        if start == end {
+            0.0
+        } else if start < end {
+            if x <= start {
+                0.0
+            } else if x >= end {
+                1.0
+            } else {
+                (x - start) / (end - start)
+            }
+        } else if x >= start {
+            0.0
+        } else if x <= end {
+            1.0
+        } else {
+            (start - x) / (start - end)
+        }
+    }
+
+    #[test]
+    fn branchless_shapes_equal_the_definitions_bit_for_bit() {
+        // Breakpoints drawn from a coarse grid so shoulders (a == b, c == d), spikes and exact
+        // hits on every breakpoint are common; x also on the grid and between, and its
+        // neighbours one ulp away.
+        let mut rng = crate::rng::Rng::new(11);
+        let grid = |rng: &mut crate::rng::Rng| (rng.uniform(0.0, 8.0).floor() - 2.0) * 0.1;
+        for _ in 0..20_000 {
+            let mut p = [grid(&mut rng), grid(&mut rng), grid(&mut rng), grid(&mut rng)];
+            p.sort_by(f64::total_cmp);
+            let [a, b, c, d] = p;
+            let on = grid(&mut rng);
+            for x in [on, on + rng.uniform(-0.1, 0.1), f64::from_bits(on.to_bits() + 1), on - 1e-17, -1e9, 1e9] {
+                let shape = Shape::Trapezoid { a, b, c, d };
+                assert_eq!(shape.membership(x).to_bits(), trapezoid_reference(x, a, b, c, d).to_bits(), "{x} {p:?}");
+                let tri = Shape::Triangle { a, b, c };
+                assert_eq!(tri.membership(x).to_bits(), trapezoid_reference(x, a, b, b, c).to_bits(), "{x} {p:?}");
+                for (start, end) in [(a, d), (d, a), (b, b)] {
+                    let ramp = Shape::Ramp { start, end };
+                    assert_eq!(ramp.membership(x).to_bits(), ramp_reference(x, start, end).to_bits(), "{x} {p:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn shapes_by_hand() {
         let tri = Shape::Triangle { a: 0.1, b: 0.3, c: 0.5 };
@@ -822,6 +847,11 @@ mod tests {
         assert_eq!(g.membership(1.0), 1.0);
         assert!((g.membership(1.5) - (-0.5f64).exp()).abs() < 1e-15);
         assert_eq!(Shape::Constant { value: 0.3 }.membership(9.0), 0.3);
+    }
+
+    /// `e` compiled again after its fields were edited in place.
+    fn rebuilt(e: Engine) -> Engine {
+        Engine::new(e.name, e.inputs, e.output, e.blocks).unwrap()
     }
 
     fn engine(and: TNorm, or: SNorm, lock: bool) -> Engine {
@@ -864,7 +894,7 @@ mod tests {
         // all zero: decision 0
         let mut none = eng.clone();
         none.blocks[0].enabled = false;
-        let e = none.evaluate(&[0.5, 0.5]).unwrap();
+        let e = rebuilt(none).evaluate(&[0.5, 0.5]).unwrap();
         assert_eq!((e.term_degrees, e.decision), (vec![0.0, 0.0], 0));
         assert_eq!(decide(&[0.2, 0.5, 0.5]), 1);
         let err = eng.evaluate(&[0.5, f64::NAN]).unwrap_err();
@@ -872,10 +902,11 @@ mod tests {
         // out of range: ramps saturate either way, so check with lock-range on a triangle
         let mut x = eng.clone();
         x.inputs[0].terms[1].shape = Shape::Triangle { a: 0.0, b: 1.0, c: 1.0 };
+        let mut x = rebuilt(x);
         let unlocked = x.evaluate(&[1.5, 1.0]).unwrap();
         assert_eq!(unlocked.rule_strengths[0], 0.0);
         x.inputs[0].lock_range = true;
-        let locked = x.evaluate(&[1.5, 1.0]).unwrap();
+        let locked = rebuilt(x).evaluate(&[1.5, 1.0]).unwrap();
         assert_eq!(locked.rule_strengths[0], 1.0);
     }
 

@@ -10,6 +10,7 @@ pub mod error;
 pub mod fis;
 pub mod fll;
 pub mod fuzzy;
+mod fuzzy_program;
 pub mod geometry;
 pub mod grid_map;
 pub mod grid_walk;
