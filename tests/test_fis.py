@@ -37,9 +37,9 @@ def fll_engine() -> Engine:
 
 def test_fis_describes_itself(fis_engine: Engine) -> None:
     assert fis_engine.name == "fuzzynav"
-    assert fis_engine.inputs == ["PA", "SI", "SD", "DS", "TL"]
+    assert fis_engine.inputs == ("PA", "SI", "SD", "DS", "TL")
     assert fis_engine.output == "BH"
-    assert fis_engine.terms == ["PT", "OA", "RP", "LO"]
+    assert fis_engine.terms == ("PT", "OA", "RP", "LO")
     assert fis_engine.n_rules == 7
 
 

@@ -51,9 +51,9 @@ def reference_inputs(expected: dict[str, Any]) -> list[list[float]]:
 
 
 def test_engine_describes_itself(engine: Engine) -> None:
-    assert engine.inputs == ["PA", "SI", "SD", "DS", "TL"]
+    assert engine.inputs == ("PA", "SI", "SD", "DS", "TL")
     assert engine.output == "BH"
-    assert engine.terms == ["PT", "OA", "RP", "LO"]
+    assert engine.terms == ("PT", "OA", "RP", "LO")
     assert engine.n_rules == 7
     assert "Engine(" in repr(engine)
 

@@ -2,12 +2,13 @@
 //! evaluation.
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use fuzzynav_core::fuzzy::Engine as CoreEngine;
 use fuzzynav_core::{fis, fll};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyList, PyMapping, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyList, PyMapping, PyString, PyTuple};
 
 use crate::detach::{attached, detach};
 use crate::errors::config_error;
@@ -17,23 +18,26 @@ use crate::input::{f64_array, short_repr};
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
 pub struct Engine {
     inner: CoreEngine,
+    /// The input names as Python strings, made once: looking a point up by them is a hash hit.
+    input_names: Vec<Py<PyString>>,
+    /// The output's term names, shared by every evaluation.
+    terms: Py<PyTuple>,
 }
 
-/// One evaluation: every output term's degree, every rule's strength, the decision.
+/// One evaluation: every output term's degree, every rule's strength, the decision. The
+/// arrays are made on first access, so a caller that only wants the decision pays for none.
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
 pub struct Evaluation {
-    /// Activation degree of every output term, (n_terms,) float64.
-    #[pyo3(get)]
-    term_degrees: Py<PyArray1<f64>>,
-    /// Firing strength (weight x antecedent degree) of every rule, (n_rules,) float64.
-    #[pyo3(get)]
-    rule_strengths: Py<PyArray1<f64>>,
+    degrees: Vec<f64>,
+    strengths: Vec<f64>,
+    term_degrees: OnceLock<Py<PyArray1<f64>>>,
+    rule_strengths: OnceLock<Py<PyArray1<f64>>>,
     /// Index into `terms` of the highest-activated term (ties and nothing firing: earliest).
     #[pyo3(get)]
     decision: usize,
     /// The output's term names.
     #[pyo3(get)]
-    terms: Vec<String>,
+    terms: Py<PyTuple>,
 }
 
 /// A batch evaluation: one row per input row.
@@ -50,16 +54,35 @@ pub struct BatchEvaluation {
     decisions: Py<PyArray1<i64>>,
     /// The output's term names.
     #[pyo3(get)]
-    terms: Vec<String>,
+    terms: Py<PyTuple>,
+}
+
+/// `values` as a read-only numpy array, made on the first call and the same object after.
+fn cached<'py>(
+    py: Python<'py>,
+    cell: &OnceLock<Py<PyArray1<f64>>>,
+    values: &[f64],
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    if let Some(a) = cell.get() {
+        return Ok(a.bind(py).clone());
+    }
+    let a = PyArray1::from_slice(py, values);
+    a.call_method1("setflags", (false,))?;
+    // Another thread may have won the race (free-threaded builds): return whichever is stored.
+    let _ = cell.set(a.clone().unbind());
+    Ok(cell.get().map_or(a, |c| c.bind(py).clone()))
 }
 
 impl Engine {
-    fn term_names(&self) -> Vec<String> {
-        self.inner.output().variable.terms.iter().map(|t| t.name.clone()).collect()
+    fn new(py: Python<'_>, inner: CoreEngine) -> PyResult<Self> {
+        let input_names = inner.inputs().iter().map(|v| PyString::new(py, &v.name).unbind()).collect();
+        let names = inner.output().variable.terms.iter().map(|t| t.name.as_str());
+        let terms = PyTuple::new(py, names)?.unbind();
+        Ok(Engine { inner, input_names, terms })
     }
 
     /// One value per input from a mapping of names or a 1-D sequence in input order.
-    fn point(&self, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    fn point(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         let inputs = self.inner.inputs();
         let number = |v: &Bound<'_, PyAny>, field: &str| -> PyResult<f64> {
             if v.is_instance_of::<PyBool>() {
@@ -67,34 +90,54 @@ impl Engine {
             }
             v.extract::<f64>().map_err(|_| config_error(field, short_repr(v), "expected a number"))
         };
-        if let Ok(m) = x.cast::<PyMapping>() {
+        let missing = |name: &str| config_error("x", name, "missing input variable");
+        let unknown_key = |keys: Bound<'_, PyAny>| -> PyResult<PyErr> {
+            for key in keys.try_iter()? {
+                let key = key?;
+                let known = key.extract::<String>().is_ok_and(|k| inputs.iter().any(|v| v.name == k));
+                if !known {
+                    let names = inputs.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ");
+                    return Ok(config_error(
+                        "x",
+                        short_repr(&key),
+                        &format!("unknown input variable (expected {names})"),
+                    ));
+                }
+            }
+            Ok(config_error("x", "keys", "expected one value per input variable"))
+        };
+        if let Ok(d) = x.cast::<PyDict>() {
             let mut values = Vec::with_capacity(inputs.len());
-            for v in inputs {
-                let item =
-                    m.get_item(v.name.as_str()).map_err(|_| config_error("x", &v.name, "missing input variable"))?;
+            for (name, v) in self.input_names.iter().zip(inputs) {
+                let item = d.get_item(name.bind(py))?.ok_or_else(|| missing(&v.name))?;
                 values.push(number(&item, &v.name)?);
             }
-            if m.len()? != inputs.len() {
-                for key in m.keys()?.iter() {
-                    let known = key.extract::<String>().is_ok_and(|k| inputs.iter().any(|v| v.name == k));
-                    if !known {
-                        let names = inputs.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ");
-                        return Err(config_error(
-                            "x",
-                            short_repr(&key),
-                            &format!("unknown input variable (expected {names})"),
-                        ));
-                    }
-                }
+            if d.len() != inputs.len() {
+                return Err(unknown_key(d.keys().into_any())?);
             }
             return Ok(values);
         }
-        // Fast path for a list or tuple of numbers; anything else goes through numpy.
-        if x.is_instance_of::<PyList>() || x.is_instance_of::<PyTuple>() {
-            let items: Vec<Bound<'_, PyAny>> = x.try_iter()?.collect::<PyResult<_>>()?;
-            if items.len() == inputs.len() {
-                return items.iter().zip(inputs).map(|(item, v)| number(item, &v.name)).collect();
+        // Fast paths for a tuple or list of numbers; anything else goes through numpy.
+        if let Ok(t) = x.cast::<PyTuple>() {
+            if t.len() == inputs.len() {
+                return t.iter().zip(inputs).map(|(item, v)| number(&item, &v.name)).collect();
             }
+        }
+        if let Ok(l) = x.cast::<PyList>() {
+            if l.len() == inputs.len() {
+                return l.iter().zip(inputs).map(|(item, v)| number(&item, &v.name)).collect();
+            }
+        }
+        if let Ok(m) = x.cast::<PyMapping>() {
+            let mut values = Vec::with_capacity(inputs.len());
+            for (name, v) in self.input_names.iter().zip(inputs) {
+                let item = m.get_item(name.bind(py)).map_err(|_| missing(&v.name))?;
+                values.push(number(&item, &v.name)?);
+            }
+            if m.len()? != inputs.len() {
+                return Err(unknown_key(m.keys()?.into_any())?);
+            }
+            return Ok(values);
         }
         if x.is_instance_of::<PyString>() {
             return Err(config_error("x", short_repr(x), "expected a mapping of input names or a 1-D array"));
@@ -113,7 +156,7 @@ impl Engine {
             crate::errors::config_error("path", path.display(), &format!("cannot read the FLL file: {e}"))
         })?;
         let inner = detach(py, || fll::from_fll(&text))?;
-        Ok(Engine { inner })
+        Engine::new(py, inner)
     }
 
     /// Reads a MATLAB `.fis` file (Mamdani, or zero-order Sugeno with constant outputs).
@@ -123,13 +166,13 @@ impl Engine {
             crate::errors::config_error("path", path.display(), &format!("cannot read the FIS file: {e}"))
         })?;
         let inner = detach(py, || fis::from_fis(&text))?;
-        Ok(Engine { inner })
+        Engine::new(py, inner)
     }
 
     /// Reads FLL text.
     #[staticmethod]
-    fn from_fll_text(text: &str) -> PyResult<Self> {
-        Ok(Engine { inner: attached(|| fll::from_fll(text))? })
+    fn from_fll_text(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Engine::new(py, attached(|| fll::from_fll(text))?)
     }
 
     /// The engine in the fuzzylite language.
@@ -145,8 +188,8 @@ impl Engine {
 
     /// The input variables' names, in input order.
     #[getter]
-    fn inputs(&self) -> Vec<String> {
-        self.inner.inputs().iter().map(|v| v.name.clone()).collect()
+    fn inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.inner.inputs().iter().map(|v| v.name.as_str()))
     }
 
     /// The output variable's name.
@@ -157,8 +200,8 @@ impl Engine {
 
     /// The output's term names, in decision tie order.
     #[getter]
-    fn terms(&self) -> Vec<String> {
-        self.term_names()
+    fn terms(&self, py: Python<'_>) -> Py<PyTuple> {
+        self.terms.clone_ref(py)
     }
 
     /// Number of rules over all rule blocks.
@@ -169,13 +212,15 @@ impl Engine {
 
     /// Evaluates one point: a mapping of input names to values, or a 1-D array in input order.
     fn evaluate(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Evaluation> {
-        let values = self.point(x)?;
+        let values = self.point(py, x)?;
         let e = attached(|| self.inner.evaluate(&values))?;
         Ok(Evaluation {
-            term_degrees: e.term_degrees.into_pyarray(py).unbind(),
-            rule_strengths: e.rule_strengths.into_pyarray(py).unbind(),
+            degrees: e.term_degrees,
+            strengths: e.rule_strengths,
+            term_degrees: OnceLock::new(),
+            rule_strengths: OnceLock::new(),
             decision: e.decision,
-            terms: self.term_names(),
+            terms: self.terms.clone_ref(py),
         })
     }
 
@@ -205,33 +250,46 @@ impl Engine {
             term_degrees: td.into_pyarray(py).reshape([rows, n_t])?.unbind(),
             rule_strengths: rs.into_pyarray(py).reshape([rows, n_r])?.unbind(),
             decisions: ds.into_pyarray(py).unbind(),
-            terms: self.term_names(),
+            terms: self.terms.clone_ref(py),
         })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "Engine(name={:?}, inputs={:?}, output={:?}, terms={:?}, n_rules={})",
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Engine(name={:?}, inputs={}, output={:?}, terms={}, n_rules={})",
             self.inner.name,
-            self.inputs(),
+            self.inputs(py)?,
             self.inner.output().variable.name,
-            self.term_names(),
+            self.terms.bind(py),
             self.inner.n_rules()
-        )
+        ))
     }
 }
 
 #[pymethods]
 impl Evaluation {
-    fn __repr__(&self) -> String {
-        let name = self.terms.get(self.decision).map_or("?", String::as_str);
-        format!("Evaluation(decision={} ({name}), terms={:?})", self.decision, self.terms)
+    /// Activation degree of every output term, (n_terms,) float64, read-only.
+    #[getter]
+    fn term_degrees<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        cached(py, &self.term_degrees, &self.degrees)
+    }
+
+    /// Firing strength (weight x antecedent degree) of every rule, (n_rules,) float64, read-only.
+    #[getter]
+    fn rule_strengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        cached(py, &self.rule_strengths, &self.strengths)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let terms = self.terms.bind(py);
+        let name = terms.get_item(self.decision).map_or_else(|_| "?".to_string(), |t| t.to_string());
+        format!("Evaluation(decision={} ({name}), terms={})", self.decision, terms)
     }
 }
 
 #[pymethods]
 impl BatchEvaluation {
     fn __repr__(&self, py: Python<'_>) -> String {
-        format!("BatchEvaluation(rows={}, terms={:?})", self.decisions.bind(py).len(), self.terms)
+        format!("BatchEvaluation(rows={}, terms={})", self.decisions.bind(py).len(), self.terms.bind(py))
     }
 }
