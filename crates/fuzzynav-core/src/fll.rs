@@ -706,6 +706,23 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn every_shipped_rulebase_reads_back_identical() {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../python/fuzzynav/rulebases");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "fll"))
+            .collect();
+        files.sort();
+        assert_eq!(files.len(), 4, "{files:?}");
+        for path in files {
+            let engine = from_fll(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            assert_eq!(from_fll(&to_fll(&engine)).unwrap(), engine, "{}", path.display());
+            assert_eq!(Some(engine.name.as_str()), path.file_stem().and_then(|s| s.to_str()));
+        }
+    }
+
+    #[test]
     fn malformed_text_names_the_line_and_what_was_expected() {
         let fll = reference("peer-check.fll");
         let err = |text: &str| from_fll(text).unwrap_err().to_string();
