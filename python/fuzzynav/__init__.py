@@ -8,6 +8,7 @@ sensors, all in a Rust core (``fuzzynav._fuzzynav``) driven from this thin Pytho
 from fuzzynav._fuzzynav import (
     ConfigError,
     Contact,
+    ControllerInputs,
     FuzzyNavError,
     GridMap,
     MapError,
@@ -22,6 +23,7 @@ from fuzzynav._fuzzynav import (
     Vfh,
     World,
     __version__,
+    controller_inputs,
     nf1,
     plan,
 )
@@ -29,6 +31,7 @@ from fuzzynav._fuzzynav import (
 __all__ = [
     "ConfigError",
     "Contact",
+    "ControllerInputs",
     "FuzzyNavError",
     "GridMap",
     "MapError",
@@ -43,6 +46,7 @@ __all__ = [
     "Vfh",
     "World",
     "__version__",
+    "controller_inputs",
     "nf1",
     "plan",
 ]

@@ -11,6 +11,7 @@ __all__ = [
     "BatchEvaluation",
     "ConfigError",
     "Contact",
+    "ControllerInputs",
     "Engine",
     "Evaluation",
     "FuzzyNavError",
@@ -27,6 +28,7 @@ __all__ = [
     "Vfh",
     "World",
     "__version__",
+    "controller_inputs",
     "nf1",
     "plan",
 ]
@@ -366,3 +368,36 @@ class Engine:
     def evaluate(self, x: Mapping[str, float] | ArrayLike) -> Evaluation: ...
     def evaluate_batch(self, x: ArrayLike) -> BatchEvaluation: ...
     def defuzzify(self, term_degrees: ArrayLike) -> float: ...
+
+@final
+class ControllerInputs:
+    @property
+    def pa(self) -> float: ...
+    @property
+    def si(self) -> float: ...
+    @property
+    def sd_rms_m(self) -> float: ...
+    @property
+    def sd_sum_m2(self) -> float: ...
+    @property
+    def ds_m(self) -> float: ...
+    @property
+    def tl_s(self) -> float: ...
+    @property
+    def values(self) -> tuple[float, float, float, float, float]: ...
+    def as_dict(self) -> dict[str, float]: ...
+
+def controller_inputs(
+    pose: ArrayLike,
+    sonar_m: ArrayLike,
+    ir_m: ArrayLike,
+    subgoal_xy: ArrayLike,
+    known_map: World,
+    clock_s: float,
+    localized_at_s: float,
+    *,
+    robot: Nomad200 | None = None,
+    corridor_half_width_m: float | None = None,
+    si_ir_threshold_m: float | None = None,
+    si_sonar_threshold_m: float | None = None,
+) -> ControllerInputs: ...

@@ -6,6 +6,7 @@
 //! fuzzylite-language rule files ([`fll`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
 pub mod c_space;
+pub mod controller_inputs;
 pub mod error;
 pub mod fis;
 pub mod fll;

@@ -5,6 +5,7 @@
 //! `detach.rs` runs heavy calls without the GIL; `input.rs` reads arguments with errors naming
 //! the argument.
 
+mod controller_inputs;
 mod detach;
 mod errors;
 mod fuzzy;
@@ -38,6 +39,8 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fuzzy::Engine>()?;
     m.add_class::<fuzzy::Evaluation>()?;
     m.add_class::<fuzzy::BatchEvaluation>()?;
+    m.add_function(wrap_pyfunction!(controller_inputs::controller_inputs, m)?)?;
+    m.add_class::<controller_inputs::ControllerInputs>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
