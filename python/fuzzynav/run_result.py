@@ -1,0 +1,71 @@
+"""What one run returns: the outcome, the metrics and a per-cycle trace as numpy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["BEHAVIORS", "RunResult", "Trace"]
+
+#: Behavior names, indexed by ``Trace.behavior``: the fuzzy controller's four (the rule files'
+#: output order), then the Bug baselines' states.
+BEHAVIORS: tuple[str, ...] = ("PT", "RP", "LO", "OA", "MOVE_TO_GOAL", "FOLLOW_BOUNDARY")
+
+
+@dataclass(frozen=True, eq=False)
+class Trace:
+    """One row per control cycle, after the cycle's command.
+
+    Attributes:
+        time_s: (n,) simulated clock.
+        true_pose: (n, 3) the simulator's truth (x, y, theta).
+        believed_pose: (n, 3) the robot's odometry belief.
+        behavior: (n,) int8 index into ``BEHAVIORS``.
+        inputs: (n, 5) PA, SI, SD (RMS, m), DS (m), TL (s); NaN for controllers without them.
+        subgoal_xy: (n, 2) the subgoal the cycle steered to (NaN when none).
+    """
+
+    time_s: NDArray[np.float64]
+    true_pose: NDArray[np.float64]
+    believed_pose: NDArray[np.float64]
+    behavior: NDArray[np.int8]
+    inputs: NDArray[np.float64]
+    subgoal_xy: NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(self.time_s.shape[0])
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """The outcome of ``fuzzynav.run``.
+
+    Attributes:
+        controller: "fuzzy", "bug1", "bug2-left" or "bug2-right".
+        seed: the run's seed.
+        success: the true position came within the goal tolerance before the time limit.
+        reason: "goal", "timeout", "unreachable" (a Bug's verdict) or "collision-limit".
+        time_s: simulated time at the end.
+        path_length_m: length of the true path.
+        collisions: contacts with an obstacle (each stops the robot).
+        final_error_m: distance between the believed and the true position at the end.
+        goal_distance_m: true distance to the goal at the end.
+        behavior_counts: cycles per behavior name (only those that ran).
+        plans_xy: every plan's subgoals, in order (the fuzzy controller's RP results).
+        trace: the per-cycle trace.
+    """
+
+    controller: str
+    seed: int
+    success: bool
+    reason: str
+    time_s: float
+    path_length_m: float
+    collisions: int
+    final_error_m: float
+    goal_distance_m: float
+    behavior_counts: dict[str, int]
+    plans_xy: tuple[NDArray[np.float64], ...]
+    trace: Trace
