@@ -24,6 +24,7 @@ __all__ = [
     "PolarHistogram",
     "Rng",
     "Scan",
+    "Simulator",
     "Steering",
     "Vfh",
     "World",
@@ -401,3 +402,43 @@ def controller_inputs(
     si_ir_threshold_m: float | None = None,
     si_sonar_threshold_m: float | None = None,
 ) -> ControllerInputs: ...
+
+@final
+class Simulator:
+    def __new__(
+        cls,
+        world: World,
+        start_pose: ArrayLike,
+        *,
+        seed: int | None = None,
+        robot: Nomad200 | None = None,
+        substep_s: float | None = None,
+        translation_noise: float | None = None,
+        rotation_noise: float | None = None,
+        rotation_noise_per_m_rad: float | None = None,
+        bias: float | None = None,
+    ) -> Simulator: ...
+    def step(self, v_mps: float, omega_radps: float, dt_s: float = 0.25) -> Scan: ...
+    @property
+    def scan(self) -> Scan: ...
+    @property
+    def believed(self) -> tuple[float, float, float]: ...
+    def set_believed(self, pose: ArrayLike) -> None: ...
+    @property
+    def truth(self) -> tuple[float, float, float]: ...
+    @property
+    def velocity(self) -> tuple[float, float]: ...
+    @property
+    def clock_s(self) -> float: ...
+    @property
+    def path_length_m(self) -> float: ...
+    @property
+    def collisions(self) -> int: ...
+    @property
+    def in_contact(self) -> bool: ...
+    @property
+    def bias(self) -> tuple[float, float]: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def robot(self) -> Nomad200: ...

@@ -21,6 +21,7 @@ pub mod nomad200;
 pub mod plan;
 pub mod ray_grid;
 pub mod rng;
+pub mod simulator;
 pub mod units;
 pub mod vfh;
 pub mod world;

@@ -15,6 +15,7 @@ mod nf1;
 mod nomad200;
 mod plan;
 mod rng;
+mod simulator;
 mod vfh;
 mod world;
 
@@ -39,6 +40,7 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fuzzy::Engine>()?;
     m.add_class::<fuzzy::Evaluation>()?;
     m.add_class::<fuzzy::BatchEvaluation>()?;
+    m.add_class::<simulator::Simulator>()?;
     m.add_function(wrap_pyfunction!(controller_inputs::controller_inputs, m)?)?;
     m.add_class::<controller_inputs::ControllerInputs>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -25,7 +25,7 @@ pub struct Scan {
 }
 
 impl Scan {
-    fn from_core(py: Python<'_>, s: CoreScan) -> Self {
+    pub(crate) fn from_core(py: Python<'_>, s: CoreScan) -> Self {
         Scan {
             sonar_m: s.sonar_m.into_pyarray(py).unbind(),
             ir_m: s.ir_m.into_pyarray(py).unbind(),
