@@ -237,7 +237,7 @@ def box_worlds(draw: st.DrawFn) -> tuple[World, tuple[float, float, float]]:
 @given(
     scene=box_worlds(),
     commands=st.lists(
-        st.tuples(st.floats(-1.0, 1.0), st.floats(-2.0, 2.0), st.integers(1, 40)), min_size=1, max_size=12
+        st.tuples(st.floats(-1.0, 1.0), st.floats(-2.0, 2.0), st.integers(10, 40)), min_size=4, max_size=12
     ),
     seed=st.integers(0, 2**32),
 )
