@@ -113,18 +113,28 @@ def test_a_wall_0_3_m_ahead_by_hand() -> None:
     assert real.pa == pytest.approx(0.15, abs=1e-12)
 
 
-def test_the_paper_rulebase_replans_at_a_fresh_wall() -> None:
+def test_the_paper_rulebase_at_a_wall_in_the_way() -> None:
+    """A known wall 0.3 m ahead: replan right after a localization, not before. The same wall
+    missing from the map: the readings disagree with it, so localize first."""
     sonar, ir = wall_readings(0.3)
-    got = controller_inputs((0.0, 0.0, 0.0), sonar, ir, (2.0, 0.0), World(50, 50), 3.0, 0.0)
+    pose, subgoal = (25.0, 25.0, 0.0), (27.0, 25.0)
+    known = World(50, 50)
+    known.add_box(25.0 + BODY + 0.3, 20.0, 26.0 + BODY, 30.0)
     engine = load_rulebase("paper")
-    e = engine.evaluate(got.values)
+
+    def decide(world: World, tl_s: float) -> tuple[str, np.ndarray]:
+        got = controller_inputs(pose, sonar, ir, subgoal, world, tl_s, 0.0)
+        e = engine.evaluate(got.values)
+        return engine.terms[e.decision], e.term_degrees
+
     # PA 0.15 is 0.4 very low and 0.6 low; TL 3 s is 0.3 short: RP at 0.3 < PT's 0.5.
-    assert e.term_degrees[engine.terms.index("RP")] == pytest.approx(0.3)
-    assert engine.terms[e.decision] == "PT"
-    e = engine.evaluate(
-        controller_inputs((0.0, 0.0, 0.0), sonar, ir, (2.0, 0.0), World(50, 50), 10.0, 0.0).values
-    )
-    assert engine.terms[e.decision] == "RP"
+    name, degrees = decide(known, 3.0)
+    assert degrees[engine.terms.index("RP")] == pytest.approx(0.3)
+    assert name == "PT"
+    assert decide(known, 10.0)[0] == "RP"
+    name, degrees = decide(World(50, 50), 3.0)
+    assert name == "LO"
+    assert degrees[engine.terms.index("LO")] == 1.0
 
 
 @settings(max_examples=60, deadline=None)

@@ -37,6 +37,9 @@ pub struct InputParams {
     pub si_ir_threshold_m: f64,
     /// A sonar reading below this counts toward SI (30 in).
     pub si_sonar_threshold_m: f64,
+    /// `clear_ahead_m` sweeps a corridor this much wider on each side than PA's (0.03 m), so
+    /// a robot that keeps it does not graze a corner beside its path.
+    pub clear_ahead_margin_m: f64,
 }
 
 impl Default for InputParams {
@@ -45,6 +48,7 @@ impl Default for InputParams {
             corridor_half_width_m: Nomad200::default().body_radius_m,
             si_ir_threshold_m: inches(15.0),
             si_sonar_threshold_m: inches(30.0),
+            clear_ahead_margin_m: 0.03,
         }
     }
 }
@@ -55,6 +59,7 @@ impl InputParams {
         positive("corridor_half_width_m", self.corridor_half_width_m)?;
         non_negative("si_ir_threshold_m", self.si_ir_threshold_m)?;
         non_negative("si_sonar_threshold_m", self.si_sonar_threshold_m)?;
+        non_negative("clear_ahead_margin_m", self.clear_ahead_margin_m)?;
         Ok(())
     }
 }
@@ -74,6 +79,10 @@ pub struct ControllerInputs {
     pub ds_m: f64,
     /// Time since the last localization, seconds.
     pub tl_s: f64,
+    /// Not an input of the rules: how far the body can sweep straight along its current
+    /// heading before touching a sensed return (PA's sweep, up to the sonar range), the
+    /// stopping distance the behaviors keep.
+    pub clear_ahead_m: f64,
 }
 
 impl ControllerInputs {
@@ -114,7 +123,17 @@ pub fn controller_inputs(
     let predicted = robot.predict(map, believed, true)?;
     let (dx, dy) = (subgoal[0] - believed[0], subgoal[1] - believed[1]);
     let ds_m = dx.hypot(dy);
-    let pa = possibility_to_pass(robot, params, believed[2], sonar_m, ir_m, dy.atan2(dx), ds_m);
+    let seen_m = ds_m.min(robot.sonar_max_range_m);
+    let pa = if seen_m > 0.0 {
+        free_travel_m(robot, params, believed[2], sonar_m, ir_m, dy.atan2(dx), seen_m) / seen_m
+    } else {
+        1.0
+    };
+    let wider = InputParams {
+        corridor_half_width_m: params.corridor_half_width_m + params.clear_ahead_margin_m,
+        ..params.clone()
+    };
+    let clear_ahead_m = free_travel_m(robot, &wider, believed[2], sonar_m, ir_m, believed[2], robot.sonar_max_range_m);
     let si = sonar_m.iter().filter(|&&r| r < params.si_sonar_threshold_m).count()
         + ir_m.iter().filter(|&&r| r < params.si_ir_threshold_m).count();
     let sd_sum_m2: f64 = sonar_m
@@ -125,7 +144,15 @@ pub fn controller_inputs(
         .sum();
     let sensors = sonar_m.len() + ir_m.len();
     let sd_rms_m = if sensors == 0 { 0.0 } else { (sd_sum_m2 / sensors as f64).sqrt() };
-    Ok(ControllerInputs { pa, si: si as f64, sd_rms_m, sd_sum_m2, ds_m, tl_s: clock_s - localized_at_s })
+    Ok(ControllerInputs {
+        pa: pa.clamp(0.0, 1.0),
+        si: si as f64,
+        sd_rms_m,
+        sd_sum_m2,
+        ds_m,
+        tl_s: clock_s - localized_at_s,
+        clear_ahead_m,
+    })
 }
 
 /// Checks a ring's readings: one per sensor, finite, non-negative.
@@ -139,25 +166,22 @@ fn readings(field: &str, values: &[f64], sensors: usize) -> Result<()> {
     Ok(())
 }
 
-/// PA: see the module documentation. `heading` is the robot's, `bearing` the subgoal's, both
-/// in the world frame; `ds_m` the distance to the subgoal.
-fn possibility_to_pass(
+/// How far the body disk sweeps along `bearing` (world frame; the robot's heading is
+/// `heading`) before it touches a sensed return, at most `limit_m` (see the module
+/// documentation).
+fn free_travel_m(
     robot: &Nomad200,
     params: &InputParams,
     heading: f64,
     sonar_m: &[f64],
     ir_m: &[f64],
     bearing: f64,
-    ds_m: f64,
+    limit_m: f64,
 ) -> f64 {
-    let seen_m = ds_m.min(robot.sonar_max_range_m);
-    if seen_m <= 0.0 {
-        return 1.0;
-    }
     let w = params.corridor_half_width_m;
     // Robot-frame angles turned into the corridor's frame (x along the way to the subgoal).
     let turn = heading - bearing;
-    let mut free_m = seen_m;
+    let mut free_m = limit_m;
     let mut ring = |readings: &[f64], max_m: f64, cone_rad: f64, rays: usize| {
         let n = readings.len();
         for (i, &range) in readings.iter().enumerate() {
@@ -179,7 +203,7 @@ fn possibility_to_pass(
     };
     ring(sonar_m, robot.sonar_max_range_m, robot.sonar_cone_rad, robot.sonar_rays);
     ring(ir_m, robot.ir_max_range_m, robot.ir_beam_rad, robot.ir_rays);
-    (free_m / seen_m).clamp(0.0, 1.0)
+    free_m
 }
 
 #[cfg(test)]

@@ -56,6 +56,13 @@ impl ControllerInputs {
         self.inner.tl_s
     }
 
+    /// Not a rule input: how far the body can sweep along its heading before touching a
+    /// sensed return (up to the sonar range), metres.
+    #[getter]
+    fn clear_ahead_m(&self) -> f64 {
+        self.inner.clear_ahead_m
+    }
+
     /// (PA, SI, SD, DS, TL), the input order of the shipped rule files (SD as the RMS).
     #[getter]
     fn values(&self) -> (f64, f64, f64, f64, f64) {
@@ -113,6 +120,7 @@ pub fn controller_inputs(
         corridor_half_width_m: pick(corridor_half_width_m, "corridor_half_width_m", d.corridor_half_width_m)?,
         si_ir_threshold_m: pick(si_ir_threshold_m, "si_ir_threshold_m", d.si_ir_threshold_m)?,
         si_sonar_threshold_m: pick(si_sonar_threshold_m, "si_sonar_threshold_m", d.si_sonar_threshold_m)?,
+        clear_ahead_margin_m: d.clear_ahead_margin_m,
     };
     let (sonar, ir) = (sonar.as_slice()?, ir.as_slice()?);
     let inner = attached(|| {
