@@ -168,3 +168,33 @@ def test_plan_errors_exit_with_status_2_and_one_line(runner: CliRunner) -> None:
     result = runner.invoke(app, ["plan", "--map", str(depot_yaml())])
     assert result.exit_code == 2
     assert "--map needs --start and --goal" in result.output
+
+
+def test_run_drives_across_the_demo_room_and_plots(runner: CliRunner, tmp_path: Path) -> None:
+    png = tmp_path / "figures" / "run.png"
+    result = runner.invoke(app, ["run", "--seed", "2", "--plot", str(png)])
+    assert result.exit_code == 0, result.output
+    assert re.search(r"success\W+True \(goal\)", result.output), result.output
+    assert re.search(r"collisions\W+0\b", result.output), result.output
+    assert "cycles of PT" in result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The summary is the API's.
+    from fuzzynav import Scenario, run
+    from fuzzynav.cli import DEFAULT_GOAL, DEFAULT_START
+    from fuzzynav.demo import demo_world
+
+    api = run(Scenario(demo_world(), DEFAULT_START, DEFAULT_GOAL), seed=2)
+    assert f"{api.time_s:.2f}" in result.output
+    assert f"{api.path_length_m:.3f}" in result.output
+
+
+def test_run_errors_exit_with_status_2(runner: CliRunner, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["run", "--rulebase", "nonexistent"])
+    assert result.exit_code == 2
+    assert "rulebase = 'nonexistent'" in result.output
+    result = runner.invoke(app, ["run", "--controller", "bug3"])
+    assert result.exit_code == 2
+    assert "controller = 'bug3'" in result.output
+    result = runner.invoke(app, ["run", "--plot", str(tmp_path / "run.jpg")])
+    assert result.exit_code == 2
+    assert ".png" in result.output

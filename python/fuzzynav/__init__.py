@@ -28,6 +28,9 @@ from fuzzynav._fuzzynav import (
     nf1,
     plan,
 )
+from fuzzynav.run import run
+from fuzzynav.run_result import RunResult, Trace
+from fuzzynav.scenario import Scenario
 
 __all__ = [
     "ConfigError",
@@ -42,13 +45,17 @@ __all__ = [
     "PlanningError",
     "PolarHistogram",
     "Rng",
+    "RunResult",
     "Scan",
+    "Scenario",
     "Simulator",
     "Steering",
+    "Trace",
     "Vfh",
     "World",
     "__version__",
     "controller_inputs",
     "nf1",
     "plan",
+    "run",
 ]

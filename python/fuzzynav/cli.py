@@ -16,7 +16,9 @@ app = typer.Typer(
         "fuzzynav: fuzzy behavior arbitration for a Nomad 200 robot in partially known worlds.\n\n"
         "Start with `fuzzynav demo`: it builds a small room, puts the robot in it and prints one "
         "reading of its 16 sonars, 16 infrared sensors and 20 bumper switches. `fuzzynav plan` "
-        "plans a path with NF1 in the same room or on a ROS map file and prints its subgoals."
+        "plans a path with NF1 in the same room or on a ROS map file and prints its subgoals. "
+        "`fuzzynav run` drives the robot across the room with the paper's fuzzy controller and "
+        "can plot the run (`--plot run.png`)."
     ),
     no_args_is_help=True,
     add_completion=False,
@@ -129,3 +131,69 @@ def plan_command(
         f"{len(result.subgoals_xy)} subgoals, {result.length_m:.3f} m, "
         f"{len(result.path_cells)} path cells, clearance {radius + margin_m:.4f} m"
     )
+
+
+DEFAULT_START = (1.0, 4.0)
+
+
+@app.command(name="run")
+def run_command(
+    controller: Annotated[str, typer.Option(help="Controller: fuzzy (the Bug baselines follow).")] = "fuzzy",
+    seed: Annotated[
+        int, typer.Option(help="Seed of the run: noise, bias and readings all come from it.")
+    ] = 0,
+    rulebase: Annotated[
+        str, typer.Option(help="Shipped rulebase (paper, paper-r1-pa-low, ...) or an FLL file path.")
+    ] = "paper",
+    time_limit_s: Annotated[float, typer.Option(help="Simulated seconds before the run fails.")] = 1500.0,
+    localize: Annotated[
+        bool, typer.Option(help="Let LO correct the belief (--no-localize: odometry only).")
+    ] = True,
+    plot: Annotated[Path | None, typer.Option(help="Write a PNG of the run here.")] = None,
+) -> None:
+    """Drive the robot from (1, 4) to (9, 7) across the demo room and print a summary.
+
+    The room has known boxes and a pillar (in the robot's map) and one unknown box on the way.
+    Each 0.25 s cycle the fuzzy controller computes PA, SI, SD, DS and TL, evaluates the rule
+    file and runs one behavior: PT (path tracking), OA (VFH), RP (NF1 replanning) or LO
+    (localization). The plot shows known obstacles filled, unknown hatched, the true path
+    coloured by behavior, the believed path dashed and every plan's subgoals.
+    """
+    from fuzzynav.run import run
+    from fuzzynav.scenario import Scenario
+
+    if plot is not None and plot.suffix.lower() != ".png":
+        raise typer.BadParameter(f"{plot}: the plot is a PNG, name it *.png", param_hint="--plot")
+    try:
+        scenario = Scenario(demo_world(), DEFAULT_START, DEFAULT_GOAL)
+        result = run(
+            scenario, controller, seed, rulebase=rulebase, time_limit_s=time_limit_s, localize=localize
+        )
+    except FuzzyNavError as error:
+        fail(error)
+    table = Table(title=f"{controller} on the demo room, seed {seed}, rulebase {rulebase}")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    rows = [
+        ("success", f"{result.success} ({result.reason})"),
+        ("time s", f"{result.time_s:.2f}"),
+        ("path length m", f"{result.path_length_m:.3f}"),
+        ("collisions", str(result.collisions)),
+        ("final belief error m", f"{result.final_error_m:.3f}"),
+        ("distance to goal m", f"{result.goal_distance_m:.3f}"),
+        ("cycles", str(len(result.trace))),
+        ("plans", str(len(result.plans_xy))),
+    ]
+    rows += [(f"cycles of {name}", str(n)) for name, n in sorted(result.behavior_counts.items())]
+    for row in rows:
+        table.add_row(*row)
+    console = Console()
+    console.print(table)
+    if plot is not None:
+        from fuzzynav.plotting import plot_run
+
+        try:
+            written = plot_run(scenario, result, plot)
+        except FuzzyNavError as error:
+            fail(error)
+        console.print(f"plot written to {written}")

@@ -1,0 +1,217 @@
+"""The paper's fuzzy behavior arbitration (its Section III), one control cycle at a time.
+
+Each cycle:
+
+1. read the sensors (the scan the last step returned) and update the VFH certainty grid;
+2. move on past reached subgoals;
+3. compute the five inputs PA, SI, SD, DS, TL (``fuzzynav.controller_inputs``);
+4. evaluate the rulebase: the behavior with the highest degree runs (PT's fixed 0.5 is a
+   rule of the file; ties go to the earliest output term);
+5. run that one behavior and send its command to the robot.
+
+Two guards sit outside the rules, both documented in ``docs/decisions.md``: LO and RP cannot
+run again within ``lo_refractory_s`` / ``rp_refractory_s`` of their last run (a large SD caused
+by unknown obstacles does not go away by localizing, nor a low PA by replanning into the same
+opening, and the rules would otherwise repeat them forever), and PT and OA drive no faster
+than lets the robot stop short of what the sensors see along its heading.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field, fields
+from os import PathLike
+from typing import Any
+
+import numpy as np
+
+from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator, Vfh, controller_inputs, plan
+from fuzzynav.behaviors import (
+    Behavior,
+    Localization,
+    NavigationParams,
+    NavigationState,
+    ObstacleAvoidance,
+    PathTracking,
+    Replanning,
+)
+from fuzzynav.fuzzy import load_rulebase
+from fuzzynav.run_result import BEHAVIORS, RunResult, Trace
+from fuzzynav.scenario import Scenario
+
+__all__ = ["FuzzyParams", "run_fuzzy"]
+
+INPUT_ORDER = ("PA", "SI", "SD", "DS", "TL")
+
+
+@dataclass(frozen=True)
+class FuzzyParams:
+    """The fuzzy controller's run parameters beyond the behaviors' (``NavigationParams``).
+
+    Attributes:
+        rulebase: a shipped rulebase name (``fuzzynav.fuzzy.RULEBASES``) or an FLL path.
+        time_limit_s: the run fails when the clock passes this (SPEC §11).
+        localize: whether LO can correct the belief (off: pure odometry, for comparison).
+        lo_refractory_s: LO is not chosen again sooner than this after a localization.
+        rp_refractory_s: RP is not chosen again sooner than this after a replanning.
+        navigation: the behaviors' parameters.
+    """
+
+    rulebase: str | PathLike[str] = "paper"
+    time_limit_s: float = 1500.0
+    localize: bool = True
+    lo_refractory_s: float = 10.0
+    rp_refractory_s: float = 2.0
+    navigation: NavigationParams = field(default_factory=NavigationParams)
+
+
+def _decide(degrees: np.ndarray, terms: tuple[str, ...], masked: frozenset[str]) -> str:
+    """The highest-degree behavior, ties to the earliest, among those not ``masked``."""
+    allowed = [i for i, t in enumerate(terms) if t not in masked] or [0]
+    return terms[max(allowed, key=lambda i: (degrees[i], -i))]
+
+
+def run_fuzzy(
+    scenario: Scenario,
+    seed: int = 0,
+    params: FuzzyParams | None = None,
+    *,
+    robot: Nomad200 | None = None,
+    motion: dict[str, Any] | None = None,
+) -> RunResult:
+    """One run of the fuzzy controller on ``scenario`` with the run's ``seed``.
+
+    ``motion`` holds the simulator's noise parameters (``fuzzynav.Simulator``'s keywords).
+
+    Raises:
+        PlanningError: no path from the start to the goal on the known map.
+    """
+    p = params or FuzzyParams()
+    nav_p = p.navigation
+    engine = load_rulebase(p.rulebase)
+    terms = engine.terms
+    by_values = engine.inputs == INPUT_ORDER
+    sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=robot, **(motion or {}))
+    body = sim.robot
+    first = plan(scenario.known_grid, scenario.start_xy, scenario.goal_xy, body.body_radius_m, nav_p.margin_m)
+    nav = NavigationState(
+        sim=sim,
+        robot=body,
+        known_grid=scenario.known_grid,
+        goal_xy=scenario.goal_xy,
+        params=nav_p,
+        vfh=Vfh(scenario.known_grid, robot=body),
+        localizer=_localizer(scenario, body) if p.localize else None,
+        subgoals_xy=np.array(first.subgoals_xy),
+    )
+    nav.plans_xy.append(nav.subgoals_xy)
+    behaviors: dict[str, Behavior] = {
+        "PT": PathTracking(),
+        "OA": ObstacleAvoidance(),
+        "RP": Replanning(),
+        "LO": Localization(),
+    }
+    unknown = [t for t in terms if t not in behaviors]
+    if unknown:
+        raise ConfigError(f"rulebase = {str(p.rulebase)!r}: no behavior named {', '.join(unknown)}")
+
+    rows: list[tuple[float, ...]] = []
+    chosen: list[int] = []
+    counts: Counter[str] = Counter()
+    index = {name: BEHAVIORS.index(name) for name in terms}
+    gx, gy = scenario.goal_xy
+    reason = "timeout"
+    while True:
+        tx, ty, _ = sim.truth
+        if math.hypot(tx - gx, ty - gy) <= nav_p.goal_tolerance_m:
+            reason = "goal"
+            break
+        clock_s = sim.clock_s
+        if clock_s >= p.time_limit_s:
+            break
+        # 1. Sensors: the scan of the last step, into the VFH grid.
+        scan = sim.scan
+        believed = sim.believed
+        nav.vfh.update(believed, scan.sonar_m, scan.ir_m)
+        # 2-3. The subgoal and the five inputs.
+        nav.advance_subgoal()
+        subgoal = nav.subgoal_xy
+        inputs = controller_inputs(
+            believed,
+            scan.sonar_m,
+            scan.ir_m,
+            subgoal,
+            scenario.world,
+            clock_s,
+            nav.localized_at_s,
+            robot=body,
+        )
+        nav.clear_ahead_m = inputs.clear_ahead_m
+        # 4. The rules decide, LO and RP masked within their refractory times.
+        x = inputs.values if by_values else {k: v for k, v in inputs.as_dict().items() if k in engine.inputs}
+        evaluation = engine.evaluate(x)
+        name = terms[evaluation.decision]
+        masked = set()
+        if inputs.tl_s < p.lo_refractory_s:
+            masked.add("LO")
+        if clock_s - nav.replanned_at_s < p.rp_refractory_s:
+            masked.add("RP")
+        if name in masked:
+            name = _decide(evaluation.term_degrees, terms, frozenset(masked))
+        # 5. The one behavior runs; its command goes to the robot.
+        command = behaviors[name].act(nav)
+        sim.step(command.v_mps, command.omega_radps, command.dt_s or nav_p.cycle_s)
+        if name == "LO":
+            Localization.finish(nav)
+        counts[name] += 1
+        chosen.append(index[name])
+        rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs.values, *subgoal))
+
+    table = np.array(rows, dtype=np.float64).reshape(-1, 14)
+    trace = Trace(
+        time_s=table[:, 0].copy(),
+        true_pose=table[:, 1:4].copy(),
+        believed_pose=table[:, 4:7].copy(),
+        behavior=np.array(chosen, dtype=np.int8),
+        inputs=table[:, 7:12].copy(),
+        subgoal_xy=table[:, 12:14].copy(),
+    )
+    tx, ty, _ = sim.truth
+    bx, by, _ = sim.believed
+    return RunResult(
+        controller="fuzzy",
+        seed=seed,
+        success=reason == "goal",
+        reason=reason,
+        time_s=sim.clock_s,
+        path_length_m=sim.path_length_m,
+        collisions=sim.collisions,
+        final_error_m=math.hypot(tx - bx, ty - by),
+        goal_distance_m=math.hypot(tx - scenario.goal_xy[0], ty - scenario.goal_xy[1]),
+        behavior_counts=dict(counts),
+        plans_xy=tuple(nav.plans_xy),
+        trace=trace,
+    )
+
+
+def _localizer(scenario: Scenario, robot: Nomad200) -> Any:
+    """The scenario's localizer, matching scans to its known grid."""
+    from fuzzynav._fuzzynav import Localizer  # type: ignore[attr-defined]
+
+    return Localizer(scenario.known_grid, robot=robot)
+
+
+def fuzzy_params(**params: Any) -> FuzzyParams:
+    """``FuzzyParams`` from flat keywords: its own fields and ``NavigationParams``' fields.
+
+    Raises:
+        ConfigError: an unknown keyword.
+    """
+    own = {f.name for f in fields(FuzzyParams)} - {"navigation"}
+    nav = {f.name for f in fields(NavigationParams)}
+    bad = sorted(set(params) - own - nav)
+    if bad:
+        raise ConfigError(f"{bad[0]} = {params[bad[0]]!r}: not a parameter of the fuzzy controller")
+    navigation = NavigationParams(**{k: v for k, v in params.items() if k in nav})
+    return FuzzyParams(**{k: v for k, v in params.items() if k in own}, navigation=navigation)
