@@ -15,6 +15,7 @@ mod fuzzy_program;
 pub mod geometry;
 pub mod grid_map;
 pub mod grid_walk;
+pub mod localization;
 pub mod map_yaml;
 pub mod nf1;
 pub mod nomad200;

@@ -125,7 +125,7 @@ fn count(field: &str, n: usize, min: usize) -> Result<()> {
 }
 
 /// Offsets of `rays` rays spread evenly over a cone of `cone_rad` (the axis alone for 1 ray).
-fn ray_offsets(cone_rad: f64, rays: usize) -> impl Iterator<Item = f64> {
+pub(crate) fn ray_offsets(cone_rad: f64, rays: usize) -> impl Iterator<Item = f64> {
     let step = if rays > 1 { cone_rad / (rays - 1) as f64 } else { 0.0 };
     let start = if rays > 1 { -cone_rad / 2.0 } else { 0.0 };
     (0..rays).map(move |k| start + step * k as f64)
