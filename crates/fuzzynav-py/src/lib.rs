@@ -11,6 +11,7 @@ mod errors;
 mod fuzzy;
 mod grid_map;
 mod input;
+mod localization;
 mod nf1;
 mod nomad200;
 mod plan;
@@ -41,6 +42,8 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fuzzy::BatchEvaluation>()?;
     m.add_function(wrap_pyfunction!(controller_inputs::controller_inputs, m)?)?;
     m.add_class::<controller_inputs::ControllerInputs>()?;
+    m.add_class::<localization::Localizer>()?;
+    m.add_class::<localization::Localization>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
