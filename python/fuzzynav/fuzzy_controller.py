@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator, Vfh, controller_inputs, plan
+from fuzzynav._fuzzynav import ConfigError, Localizer, Nomad200, Simulator, Vfh, controller_inputs, plan
 from fuzzynav.behaviors import (
     Behavior,
     Localization,
@@ -195,10 +195,8 @@ def run_fuzzy(
     )
 
 
-def _localizer(scenario: Scenario, robot: Nomad200) -> Any:
+def _localizer(scenario: Scenario, robot: Nomad200) -> Localizer:
     """The scenario's localizer, matching scans to its known grid."""
-    from fuzzynav._fuzzynav import Localizer  # type: ignore[attr-defined]
-
     return Localizer(scenario.known_grid, robot=robot)
 
 
