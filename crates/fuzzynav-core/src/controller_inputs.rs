@@ -124,16 +124,19 @@ pub fn controller_inputs(
     let (dx, dy) = (subgoal[0] - believed[0], subgoal[1] - believed[1]);
     let ds_m = dx.hypot(dy);
     let seen_m = ds_m.min(robot.sonar_max_range_m);
+    let points = returns(robot, sonar_m, ir_m);
     let pa = if seen_m > 0.0 {
-        free_travel_m(robot, params, believed[2], sonar_m, ir_m, dy.atan2(dx), seen_m) / seen_m
+        let subgoal_bearing = dy.atan2(dx) - believed[2];
+        free_travel_m(&points, params.corridor_half_width_m, subgoal_bearing, seen_m) / seen_m
     } else {
         1.0
     };
-    let wider = InputParams {
-        corridor_half_width_m: params.corridor_half_width_m + params.clear_ahead_margin_m,
-        ..params.clone()
-    };
-    let clear_ahead_m = free_travel_m(robot, &wider, believed[2], sonar_m, ir_m, believed[2], robot.sonar_max_range_m);
+    let clear_ahead_m = free_travel_m(
+        &points,
+        params.corridor_half_width_m + params.clear_ahead_margin_m,
+        0.0,
+        robot.sonar_max_range_m,
+    );
     let si = sonar_m.iter().filter(|&&r| r < params.si_sonar_threshold_m).count()
         + ir_m.iter().filter(|&&r| r < params.si_ir_threshold_m).count();
     let sd_sum_m2: f64 = sonar_m
@@ -166,43 +169,47 @@ fn readings(field: &str, values: &[f64], sensors: usize) -> Result<()> {
     Ok(())
 }
 
-/// How far the body disk sweeps along `bearing` (world frame; the robot's heading is
-/// `heading`) before it touches a sensed return, at most `limit_m` (see the module
-/// documentation).
-fn free_travel_m(
-    robot: &Nomad200,
-    params: &InputParams,
-    heading: f64,
-    sonar_m: &[f64],
-    ir_m: &[f64],
-    bearing: f64,
-    limit_m: f64,
-) -> f64 {
-    let w = params.corridor_half_width_m;
-    // Robot-frame angles turned into the corridor's frame (x along the way to the subgoal).
-    let turn = heading - bearing;
-    let mut free_m = limit_m;
+/// The points the readings put in the robot's frame (x forward): for each reading below its
+/// sensor's maximum, the point at the measured range on each ray of the sensor's cone (the
+/// rays the sensor model casts). One `sin_cos` per sensor; the rays are its axis rotated by
+/// the cone's offsets.
+fn returns(robot: &Nomad200, sonar_m: &[f64], ir_m: &[f64]) -> Vec<[f64; 2]> {
+    let mut points = Vec::with_capacity(sonar_m.len() * robot.sonar_rays + ir_m.len() * robot.ir_rays);
     let mut ring = |readings: &[f64], max_m: f64, cone_rad: f64, rays: usize| {
+        let offsets: Vec<(f64, f64)> = (0..rays)
+            .map(|k| if rays > 1 { -cone_rad / 2.0 + cone_rad * k as f64 / (rays - 1) as f64 } else { 0.0 })
+            .map(f64::sin_cos)
+            .collect();
         let n = readings.len();
         for (i, &range) in readings.iter().enumerate() {
             if range >= max_m {
                 continue;
             }
-            let mount = TAU * i as f64 / n as f64 + turn;
-            let (ms, mc) = mount.sin_cos();
+            let (ms, mc) = (TAU * i as f64 / n as f64).sin_cos();
             let origin = [robot.sensor_ring_radius_m * mc, robot.sensor_ring_radius_m * ms];
-            for k in 0..rays {
-                let offset = if rays > 1 { -cone_rad / 2.0 + cone_rad * k as f64 / (rays - 1) as f64 } else { 0.0 };
-                let (s, c) = (mount + offset).sin_cos();
-                let (x, y) = (origin[0] + range * c, origin[1] + range * s);
-                if x > 0.0 && y.abs() < w {
-                    free_m = free_m.min((x - (w * w - y * y).sqrt()).max(0.0));
-                }
+            for &(os, oc) in &offsets {
+                let (s, c) = (ms * oc + mc * os, mc * oc - ms * os);
+                points.push([origin[0] + range * c, origin[1] + range * s]);
             }
         }
     };
     ring(sonar_m, robot.sonar_max_range_m, robot.sonar_cone_rad, robot.sonar_rays);
     ring(ir_m, robot.ir_max_range_m, robot.ir_beam_rad, robot.ir_rays);
+    points
+}
+
+/// How far a disk of radius `w` at the origin sweeps along `bearing` (robot frame) before it
+/// touches one of `points`, at most `limit_m` (see the module documentation).
+fn free_travel_m(points: &[[f64; 2]], w: f64, bearing: f64, limit_m: f64) -> f64 {
+    let (s, c) = bearing.sin_cos();
+    let mut free_m = limit_m;
+    for &[px, py] in points {
+        // The point in the sweep's frame: x along the way, y across it.
+        let (x, y) = (px * c + py * s, py * c - px * s);
+        if x > 0.0 && y.abs() < w {
+            free_m = free_m.min((x - (w * w - y * y).sqrt()).max(0.0));
+        }
+    }
     free_m
 }
 
