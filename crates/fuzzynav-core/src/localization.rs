@@ -195,6 +195,8 @@ pub struct Localizer {
     rows: usize,
     cols: usize,
     cell_m: f64,
+    /// 1 / cell_m: a multiplication per lookup instead of a division.
+    inv_cell: f64,
     origin_xy: [f64; 2],
     /// Per sensor of each ring, its mount bearing's direction and each ray's (sonar, then IR).
     sonar_rays: Vec<Vec<[f64; 2]>>,
@@ -368,6 +370,7 @@ impl Localizer {
             rows,
             cols,
             cell_m,
+            inv_cell: 1.0 / cell_m,
             origin_xy: known.origin_xy(),
         })
     }
@@ -391,8 +394,8 @@ impl Localizer {
     /// scoring sees it (bilinear between corners; beyond the grid, plus the distance to it).
     #[inline]
     pub fn distance_m(&self, x: f64, y: f64) -> f64 {
-        let u = (x - self.origin_xy[0]) / self.cell_m;
-        let v = (y - self.origin_xy[1]) / self.cell_m;
+        let u = (x - self.origin_xy[0]) * self.inv_cell;
+        let v = (y - self.origin_xy[1]) * self.inv_cell;
         let uc = u.clamp(0.0, self.cols as f64);
         let vc = v.clamp(0.0, self.rows as f64);
         let extra = if uc != u || vc != v { (u - uc).hypot(v - vc) * self.cell_m } else { 0.0 };
@@ -502,7 +505,7 @@ impl Localizer {
         let rb = &self.robot;
         let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
         let map_sigma2 = (self.cell_m * MAP_SIGMA_CELLS).powi(2);
-        let predicted = rb.predict(&self.world, pose, true)?;
+        let predicted = rb.predict_ranges(&self.world, pose, true)?;
         let term = |r: f64, p: f64, sigma: f64| (r - p).powi(2).min(tau2) / (sigma * sigma + map_sigma2);
         let sonar: f64 = sonar_m
             .iter()

@@ -173,16 +173,29 @@ impl Nomad200 {
 
     /// A noisy reading of every sensor at `pose`, all draws from `rng`.
     pub fn read(&self, world: &World, pose: Pose, rng: &mut Rng) -> Result<Scan> {
-        self.scan(world, pose, Some(rng), false)
+        self.scan(world, pose, Some(rng), false, true)
     }
 
     /// The noise-free reading at `pose`, against the known obstacles only when `known_only`:
     /// what the robot's map predicts its sensors should read.
     pub fn predict(&self, world: &World, pose: Pose, known_only: bool) -> Result<Scan> {
-        self.scan(world, pose, None, known_only)
+        self.scan(world, pose, None, known_only, true)
     }
 
-    fn scan(&self, world: &World, pose: Pose, mut rng: Option<&mut Rng>, known_only: bool) -> Result<Scan> {
+    /// [`Nomad200::predict`] without the bumper (its `bumper` is empty): the ranges alone, for
+    /// callers that score many poses (localization) and need no contact query.
+    pub fn predict_ranges(&self, world: &World, pose: Pose, known_only: bool) -> Result<Scan> {
+        self.scan(world, pose, None, known_only, false)
+    }
+
+    fn scan(
+        &self,
+        world: &World,
+        pose: Pose,
+        mut rng: Option<&mut Rng>,
+        known_only: bool,
+        with_bumper: bool,
+    ) -> Result<Scan> {
         self.validate()?;
         finite("pose.x", pose[0])?;
         finite("pose.y", pose[1])?;
@@ -270,6 +283,9 @@ impl Nomad200 {
             })
             .collect();
 
+        if !with_bumper {
+            return Ok(Scan { sonar_m, ir_m, bumper: Vec::new() });
+        }
         let n = self.bumper_switches;
         let width = TAU / n as f64;
         let mut bumper = vec![false; self.bumper_rings * n];
