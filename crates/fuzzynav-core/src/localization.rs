@@ -197,6 +197,9 @@ pub struct Localizer {
     cell_m: f64,
     /// 1 / cell_m: a multiplication per lookup instead of a division.
     inv_cell: f64,
+    /// [`Localizer::distance_m`] at the corners of the grid grown by [`PAD_CELLS`] on every
+    /// side, `(rows + 1 + 2·PAD) × (cols + 1 + 2·PAD)`: the coarse search's lattice.
+    padded: Vec<f64>,
     origin_xy: [f64; 2],
     /// Per sensor of each ring, its mount bearing's direction and each ray's (sonar, then IR).
     sonar_rays: Vec<Vec<[f64; 2]>>,
@@ -249,6 +252,10 @@ const MAP_SIGMA_CELLS: f64 = 0.25;
 
 /// Clusters, largest first, checked against the exact sensor model.
 const HYPOTHESES: usize = 6;
+
+/// Margin of the coarse search's padded lattice, in cells: enough for wall hits that noise
+/// puts beyond the grid and for beliefs near its edge.
+const PAD_CELLS: usize = 16;
 
 /// "No source": large enough to lose every comparison, small enough that sums stay finite.
 const FAR: f64 = 1e20;
@@ -358,7 +365,7 @@ impl Localizer {
                 })
                 .collect()
         };
-        Ok(Localizer {
+        let mut loc = Localizer {
             sonar_rays: rays(robot.sonar_count, robot.sonar_cone_rad, robot.sonar_rays),
             ir_rays: rays(robot.ir_count, robot.ir_beam_rad, robot.ir_rays),
             sonar_mounts: dirs(robot.sonar_count),
@@ -371,8 +378,17 @@ impl Localizer {
             cols,
             cell_m,
             inv_cell: 1.0 / cell_m,
+            padded: Vec::new(),
             origin_xy: known.origin_xy(),
-        })
+        };
+        let (pw, ph) = (cols + 1 + 2 * PAD_CELLS, rows + 1 + 2 * PAD_CELLS);
+        let [ox, oy] = loc.origin_xy;
+        let corner = |k: usize, o: f64| o + (k as f64 - PAD_CELLS as f64) * cell_m;
+        loc.padded = (0..ph)
+            .flat_map(|i| (0..pw).map(move |j| (i, j)))
+            .map(|(i, j)| loc.distance_m(corner(j, ox), corner(i, oy)))
+            .collect();
+        Ok(loc)
     }
 
     /// The parameters.
@@ -479,6 +495,9 @@ impl Localizer {
                 rotated.extend(reading.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]));
             }
             starts.push(rotated.len());
+            if self.score_shifted(model, &rotated, &starts, [centre[0], centre[1], theta], (nxy, sxy), out) {
+                continue;
+            }
             for j in -nxy_i..=nxy_i {
                 let y = centre[1] + j as f64 * sxy;
                 for i in -nxy_i..=nxy_i {
@@ -496,6 +515,68 @@ impl Localizer {
                 }
             }
         }
+    }
+
+    /// [`Localizer::score_grid`]'s inner loops for one heading when the step is a whole number
+    /// of cells: every translation then shifts each point by whole cells, so its bilinear
+    /// weights are computed once and a lookup is four loads of the padded lattice. Returns
+    /// false (scoring nothing) when the step is not whole or a point would leave the lattice.
+    fn score_shifted(
+        &self,
+        model: &[Reading],
+        rotated: &[[f64; 2]],
+        starts: &[usize],
+        centre: Pose,
+        (nxy, sxy): (usize, f64),
+        out: &mut Vec<(f64, Pose)>,
+    ) -> bool {
+        let cells = sxy * self.inv_cell;
+        let k = cells.round();
+        if k < 1.0 || (cells - k).abs() > 1e-9 || self.padded.is_empty() {
+            return false;
+        }
+        let k = k as usize;
+        let (pw, ph) = (self.cols + 1 + 2 * PAD_CELLS, self.rows + 1 + 2 * PAD_CELLS);
+        let span = 2 * nxy * k;
+        let (x0, y0) = (centre[0] - nxy as f64 * sxy, centre[1] - nxy as f64 * sxy);
+        let pad = PAD_CELLS as f64;
+        // Per point: the lattice index of its cell's lower-left corner at the first
+        // translation, and its four bilinear weights.
+        let mut lookups: Vec<(usize, [f64; 4])> = Vec::with_capacity(rotated.len());
+        for p in rotated {
+            let u = (x0 + p[0] - self.origin_xy[0]) * self.inv_cell + pad;
+            let v = (y0 + p[1] - self.origin_xy[1]) * self.inv_cell + pad;
+            if !(u >= 0.0 && v >= 0.0) {
+                return false;
+            }
+            let (j, i) = (u as usize, v as usize);
+            if j + span + 1 >= pw || i + span + 1 >= ph {
+                return false;
+            }
+            let (fu, fv) = (u - j as f64, v - i as f64);
+            lookups.push((i * pw + j, [(1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv]));
+        }
+        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
+        let f = &self.padded;
+        for jj in 0..=2 * nxy {
+            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
+            for ii in 0..=2 * nxy {
+                let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
+                let shift = jj * k * pw + ii * k;
+                let mut cost = 0.0;
+                for (w, reading) in starts.windows(2).zip(model) {
+                    let mut best = tau2;
+                    for &(base, wt) in &lookups[w[0]..w[1]] {
+                        let b = base + shift;
+                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                        best = best.min(d * d);
+                    }
+                    cost += reading.weight * best;
+                }
+                out.push((cost, [x, y, centre[2]]));
+            }
+        }
+        true
     }
 
     /// The ray-cast cost of `pose`: per sensor, `w·min((r − r̂)², τ²)` with `r̂` the noise-free
@@ -804,6 +885,24 @@ mod tests {
         assert!((loc.distance_m(2.5, 1.75) - 0.25).abs() < 1e-12);
         // Beyond the grid: the distance to it is added.
         assert!((loc.distance_m(-0.5, 4.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shifted_lattice_scores_equal_the_plain_lookups() {
+        let world = room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let scan = loc.robot().read(&world, [4.5, 3.5, 0.7], &mut Rng::new(4)).unwrap();
+        let model = loc.local_model(&scan.sonar_m, &scan.ir_m);
+        let mut out = Vec::new();
+        loc.score_grid(&model, [4.6, 3.3, 0.8], (5, 0.1), (5, 2f64.to_radians()), &mut out);
+        assert_eq!(out.len(), 1331);
+        let tau2 = loc.params.robust_cutoff_m.powi(2);
+        for (cost, pose) in out {
+            let plain: f64 =
+                loc.residuals(&model, pose).iter().zip(&model).map(|(d, r)| r.weight * (d * d).min(tau2)).sum();
+            assert!((cost - plain).abs() <= 1e-9 * (1.0 + plain), "{pose:?}: {cost} vs {plain}");
+        }
     }
 
     fn trial(world: &World, loc: &Localizer, seed: u64) -> (Localization, Pose) {
