@@ -546,7 +546,8 @@ impl Localizer {
         for p in rotated {
             let u = (x0 + p[0] - self.origin_xy[0]) * self.inv_cell + pad;
             let v = (y0 + p[1] - self.origin_xy[1]) * self.inv_cell + pad;
-            if !(u >= 0.0 && v >= 0.0) {
+            // In floats first: a far-off pose must not saturate or wrap an index.
+            if !(u >= 0.0 && v >= 0.0 && u + ((span + 1) as f64) < pw as f64 && v + ((span + 1) as f64) < ph as f64) {
                 return false;
             }
             let (j, i) = (u as usize, v as usize);
@@ -903,6 +904,25 @@ mod tests {
                 loc.residuals(&model, pose).iter().zip(&model).map(|(d, r)| r.weight * (d * d).min(tau2)).sum();
             assert!((cost - plain).abs() <= 1e-9 * (1.0 + plain), "{pose:?}: {cost} vs {plain}");
         }
+    }
+
+    #[test]
+    fn far_off_and_odd_beliefs_do_not_panic() {
+        let world = room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let scan = loc.robot().read(&world, [4.5, 3.5, 0.7], &mut Rng::new(4)).unwrap();
+        for belief in [[1e12, -1e12, 0.0], [1e300, 1e300, 1e300], [-3.0, 50.0, -7.0], [0.0, 0.0, 0.0]] {
+            let l = loc.localize(belief, &scan.sonar_m, &scan.ir_m).unwrap();
+            assert!((0.0..=1.0).contains(&l.quality));
+            if !l.found {
+                assert_eq!(l.pose, belief);
+            }
+        }
+        let e = loc.localize([f64::NAN, 0.0, 0.0], &scan.sonar_m, &scan.ir_m).unwrap_err();
+        assert!(e.to_string().starts_with("pose.x = NaN"), "{e}");
+        let e = loc.localize([0.0; 3], &scan.sonar_m[..3], &scan.ir_m).unwrap_err();
+        assert!(e.to_string().starts_with("sonar_m length = 3"), "{e}");
     }
 
     fn trial(world: &World, loc: &Localizer, seed: u64) -> (Localization, Pose) {
