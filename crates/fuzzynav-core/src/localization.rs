@@ -195,6 +195,11 @@ pub struct Localizer {
     rows: usize,
     cols: usize,
     cell_m: f64,
+    /// 1 / cell_m: a multiplication per lookup instead of a division.
+    inv_cell: f64,
+    /// [`Localizer::distance_m`] at the corners of the grid grown by [`PAD_CELLS`] on every
+    /// side, `(rows + 1 + 2·PAD) × (cols + 1 + 2·PAD)`: the coarse search's lattice.
+    padded: Vec<f64>,
     origin_xy: [f64; 2],
     /// Per sensor of each ring, its mount bearing's direction and each ray's (sonar, then IR).
     sonar_rays: Vec<Vec<[f64; 2]>>,
@@ -247,6 +252,10 @@ const MAP_SIGMA_CELLS: f64 = 0.25;
 
 /// Clusters, largest first, checked against the exact sensor model.
 const HYPOTHESES: usize = 6;
+
+/// Margin of the coarse search's padded lattice, in cells: enough for wall hits that noise
+/// puts beyond the grid and for beliefs near its edge.
+const PAD_CELLS: usize = 16;
 
 /// "No source": large enough to lose every comparison, small enough that sums stay finite.
 const FAR: f64 = 1e20;
@@ -356,7 +365,7 @@ impl Localizer {
                 })
                 .collect()
         };
-        Ok(Localizer {
+        let mut loc = Localizer {
             sonar_rays: rays(robot.sonar_count, robot.sonar_cone_rad, robot.sonar_rays),
             ir_rays: rays(robot.ir_count, robot.ir_beam_rad, robot.ir_rays),
             sonar_mounts: dirs(robot.sonar_count),
@@ -368,8 +377,18 @@ impl Localizer {
             rows,
             cols,
             cell_m,
+            inv_cell: 1.0 / cell_m,
+            padded: Vec::new(),
             origin_xy: known.origin_xy(),
-        })
+        };
+        let (pw, ph) = (cols + 1 + 2 * PAD_CELLS, rows + 1 + 2 * PAD_CELLS);
+        let [ox, oy] = loc.origin_xy;
+        let corner = |k: usize, o: f64| o + (k as f64 - PAD_CELLS as f64) * cell_m;
+        loc.padded = (0..ph)
+            .flat_map(|i| (0..pw).map(move |j| (i, j)))
+            .map(|(i, j)| loc.distance_m(corner(j, ox), corner(i, oy)))
+            .collect();
+        Ok(loc)
     }
 
     /// The parameters.
@@ -391,8 +410,8 @@ impl Localizer {
     /// scoring sees it (bilinear between corners; beyond the grid, plus the distance to it).
     #[inline]
     pub fn distance_m(&self, x: f64, y: f64) -> f64 {
-        let u = (x - self.origin_xy[0]) / self.cell_m;
-        let v = (y - self.origin_xy[1]) / self.cell_m;
+        let u = (x - self.origin_xy[0]) * self.inv_cell;
+        let v = (y - self.origin_xy[1]) * self.inv_cell;
         let uc = u.clamp(0.0, self.cols as f64);
         let vc = v.clamp(0.0, self.rows as f64);
         let extra = if uc != u || vc != v { (u - uc).hypot(v - vc) * self.cell_m } else { 0.0 };
@@ -476,6 +495,9 @@ impl Localizer {
                 rotated.extend(reading.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]));
             }
             starts.push(rotated.len());
+            if self.score_shifted(model, &rotated, &starts, [centre[0], centre[1], theta], (nxy, sxy), out) {
+                continue;
+            }
             for j in -nxy_i..=nxy_i {
                 let y = centre[1] + j as f64 * sxy;
                 for i in -nxy_i..=nxy_i {
@@ -495,6 +517,69 @@ impl Localizer {
         }
     }
 
+    /// [`Localizer::score_grid`]'s inner loops for one heading when the step is a whole number
+    /// of cells: every translation then shifts each point by whole cells, so its bilinear
+    /// weights are computed once and a lookup is four loads of the padded lattice. Returns
+    /// false (scoring nothing) when the step is not whole or a point would leave the lattice.
+    fn score_shifted(
+        &self,
+        model: &[Reading],
+        rotated: &[[f64; 2]],
+        starts: &[usize],
+        centre: Pose,
+        (nxy, sxy): (usize, f64),
+        out: &mut Vec<(f64, Pose)>,
+    ) -> bool {
+        let cells = sxy * self.inv_cell;
+        let k = cells.round();
+        if k < 1.0 || (cells - k).abs() > 1e-9 || self.padded.is_empty() {
+            return false;
+        }
+        let k = k as usize;
+        let (pw, ph) = (self.cols + 1 + 2 * PAD_CELLS, self.rows + 1 + 2 * PAD_CELLS);
+        let span = 2 * nxy * k;
+        let (x0, y0) = (centre[0] - nxy as f64 * sxy, centre[1] - nxy as f64 * sxy);
+        let pad = PAD_CELLS as f64;
+        // Per point: the lattice index of its cell's lower-left corner at the first
+        // translation, and its four bilinear weights.
+        let mut lookups: Vec<(usize, [f64; 4])> = Vec::with_capacity(rotated.len());
+        for p in rotated {
+            let u = (x0 + p[0] - self.origin_xy[0]) * self.inv_cell + pad;
+            let v = (y0 + p[1] - self.origin_xy[1]) * self.inv_cell + pad;
+            // In floats first: a far-off pose must not saturate or wrap an index.
+            if !(u >= 0.0 && v >= 0.0 && u + ((span + 1) as f64) < pw as f64 && v + ((span + 1) as f64) < ph as f64) {
+                return false;
+            }
+            let (j, i) = (u as usize, v as usize);
+            if j + span + 1 >= pw || i + span + 1 >= ph {
+                return false;
+            }
+            let (fu, fv) = (u - j as f64, v - i as f64);
+            lookups.push((i * pw + j, [(1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv]));
+        }
+        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
+        let f = &self.padded;
+        for jj in 0..=2 * nxy {
+            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
+            for ii in 0..=2 * nxy {
+                let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
+                let shift = jj * k * pw + ii * k;
+                let mut cost = 0.0;
+                for (w, reading) in starts.windows(2).zip(model) {
+                    let mut best = tau2;
+                    for &(base, wt) in &lookups[w[0]..w[1]] {
+                        let b = base + shift;
+                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                        best = best.min(d * d);
+                    }
+                    cost += reading.weight * best;
+                }
+                out.push((cost, [x, y, centre[2]]));
+            }
+        }
+        true
+    }
+
     /// The ray-cast cost of `pose`: per sensor, `w·min((r − r̂)², τ²)` with `r̂` the noise-free
     /// reading [`Nomad200::predict`] gives against the map's geometry (max-range readings
     /// included: the map predicting a hit where the sensor saw none costs as much as a miss).
@@ -502,7 +587,7 @@ impl Localizer {
         let rb = &self.robot;
         let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
         let map_sigma2 = (self.cell_m * MAP_SIGMA_CELLS).powi(2);
-        let predicted = rb.predict(&self.world, pose, true)?;
+        let predicted = rb.predict_ranges(&self.world, pose, true)?;
         let term = |r: f64, p: f64, sigma: f64| (r - p).powi(2).min(tau2) / (sigma * sigma + map_sigma2);
         let sonar: f64 = sonar_m
             .iter()
@@ -801,6 +886,43 @@ mod tests {
         assert!((loc.distance_m(2.5, 1.75) - 0.25).abs() < 1e-12);
         // Beyond the grid: the distance to it is added.
         assert!((loc.distance_m(-0.5, 4.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shifted_lattice_scores_equal_the_plain_lookups() {
+        let world = room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let scan = loc.robot().read(&world, [4.5, 3.5, 0.7], &mut Rng::new(4)).unwrap();
+        let model = loc.local_model(&scan.sonar_m, &scan.ir_m);
+        let mut out = Vec::new();
+        loc.score_grid(&model, [4.6, 3.3, 0.8], (5, 0.1), (5, 2f64.to_radians()), &mut out);
+        assert_eq!(out.len(), 1331);
+        let tau2 = loc.params.robust_cutoff_m.powi(2);
+        for (cost, pose) in out {
+            let plain: f64 =
+                loc.residuals(&model, pose).iter().zip(&model).map(|(d, r)| r.weight * (d * d).min(tau2)).sum();
+            assert!((cost - plain).abs() <= 1e-9 * (1.0 + plain), "{pose:?}: {cost} vs {plain}");
+        }
+    }
+
+    #[test]
+    fn far_off_and_odd_beliefs_do_not_panic() {
+        let world = room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let scan = loc.robot().read(&world, [4.5, 3.5, 0.7], &mut Rng::new(4)).unwrap();
+        for belief in [[1e12, -1e12, 0.0], [1e300, 1e300, 1e300], [-3.0, 50.0, -7.0], [0.0, 0.0, 0.0]] {
+            let l = loc.localize(belief, &scan.sonar_m, &scan.ir_m).unwrap();
+            assert!((0.0..=1.0).contains(&l.quality));
+            if !l.found {
+                assert_eq!(l.pose, belief);
+            }
+        }
+        let e = loc.localize([f64::NAN, 0.0, 0.0], &scan.sonar_m, &scan.ir_m).unwrap_err();
+        assert!(e.to_string().starts_with("pose.x = NaN"), "{e}");
+        let e = loc.localize([0.0; 3], &scan.sonar_m[..3], &scan.ir_m).unwrap_err();
+        assert!(e.to_string().starts_with("sonar_m length = 3"), "{e}");
     }
 
     fn trial(world: &World, loc: &Localizer, seed: u64) -> (Localization, Pose) {
