@@ -9,9 +9,10 @@ the first plan, the VFH grid, the localizer), divided by the cycles run, best of
 The issue's target (<= 30 us per cycle) is reported, never asserted, for the cycles that
 drive (PT and OA): the wall time spent inside RP's planning and LO's matching is measured
 apart (each wraps one call that costs milliseconds and stands for 0.5 s or 2 s of simulated
-standstill) and subtracted. There is no peer: no other library runs this controller; the
-breakdown below times each call of the cycle in isolation at the start pose, so the rest is
-the Python of the loop.
+standstill) and subtracted. There is no peer: no other library runs this controller. The
+breakdown below times each call of the cycle in isolation with the robot at rest at the start
+pose, where the calls are cheaper than in the loop (a moving step checks collisions; readings
+in clutter walk longer VFH rays), so "the rest" is an upper bound on the loop's own Python.
 
 Run from the repository root (with fuzzynav installed)::
 
@@ -121,7 +122,7 @@ def main() -> int:
     n = 300 if args.quick else 3000
     inputs = controller_inputs(pose, scan.sonar_m, scan.ir_m, sc.goal_xy, sc.world, 1.0, 0.0)
     parts = {
-        "Simulator.step (motion + 16+16 scan)": per_call_us(lambda: sim.step(0.0, 0.0), n),
+        "Simulator.step at rest (16+16 scan)": per_call_us(lambda: sim.step(0.0, 0.0), n),
         "Vfh.update": per_call_us(lambda: vfh.update(pose, scan.sonar_m, scan.ir_m), n),
         "controller_inputs (incl. predicted scan)": per_call_us(
             lambda: controller_inputs(pose, scan.sonar_m, scan.ir_m, sc.goal_xy, sc.world, 1.0, 0.0), n
@@ -140,7 +141,8 @@ def main() -> int:
     table.add_row("[bold]driving cycle (PT, OA): the rest / cycles[/]", f"[bold]{cycle_us:.1f}[/]")
     for name, us in parts.items():
         table.add_row(f"  {name}", f"{us:.1f}")
-    table.add_row("  the rest: the loop's Python and the behaviors", f"{cycle_us - sum(parts.values()):.1f}")
+    rest_us = cycle_us - sum(parts.values())
+    table.add_row("  the rest: the loop's Python, the behaviors, moving", f"{rest_us:.1f}")
     table.add_row("setup per run (rule file, first plan, VFH grid, localizer), ms", f"{setup_s * 1e3:.2f}")
     console.print(table)
     console.print(

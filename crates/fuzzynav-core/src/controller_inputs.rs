@@ -120,7 +120,7 @@ pub fn controller_inputs(
         return Err(Error::config("localized_at_s", localized_at_s, format!("must not be after clock_s = {clock_s}")));
     }
     // `predict` checks the pose.
-    let predicted = robot.predict(map, believed, true)?;
+    let predicted = robot.predict_ranges(map, believed, true)?;
     let (dx, dy) = (subgoal[0] - believed[0], subgoal[1] - believed[1]);
     let ds_m = dx.hypot(dy);
     let seen_m = ds_m.min(robot.sonar_max_range_m);
