@@ -22,6 +22,8 @@ app = typer.Typer(
     ),
     no_args_is_help=True,
     add_completion=False,
+    # Markdown: a docstring's wrapped lines flow into paragraphs instead of keeping its breaks.
+    rich_markup_mode="markdown",
 )
 
 
