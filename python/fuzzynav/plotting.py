@@ -42,6 +42,7 @@ BEHAVIOR_COLORS: Mapping[str, str] = {
     "OA": "#d62728",
     "MOVE_TO_GOAL": "#17becf",
     "FOLLOW_BOUNDARY": "#ff7f0e",
+    "GO_TO_LEAVE_POINT": "#bcbd22",
 }
 
 WALL_COLOR = "#404040"

@@ -10,8 +10,9 @@ from numpy.typing import NDArray
 __all__ = ["BEHAVIORS", "RunResult", "Trace"]
 
 #: Behavior names, indexed by ``Trace.behavior``: the fuzzy controller's four (the rule files'
-#: output order), then the Bug baselines' states.
-BEHAVIORS: tuple[str, ...] = ("PT", "RP", "LO", "OA", "MOVE_TO_GOAL", "FOLLOW_BOUNDARY")
+#: output order), then the Bug baselines' states (``fuzzynav.bug``; GO_TO_LEAVE_POINT is Bug1's
+#: way back along the boundary to the point nearest the goal).
+BEHAVIORS: tuple[str, ...] = ("PT", "RP", "LO", "OA", "MOVE_TO_GOAL", "FOLLOW_BOUNDARY", "GO_TO_LEAVE_POINT")
 
 
 @dataclass(frozen=True, eq=False)

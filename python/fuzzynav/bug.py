@@ -1,0 +1,373 @@
+"""The Bug baselines (SPEC §10): Bug1, Bug2(L) and Bug2(R) of Lumelsky & Stepanov (1987).
+
+They run on the same simulated Nomad 200 as the fuzzy controller but ignore the map: they know
+the goal's coordinates, their odometry (``Simulator.believed``) and the range ring
+(``Simulator.scan``), nothing else. Each is a state machine whose states are the steps of the
+published definitions:
+
+``MOVE_TO_GOAL``
+    Turn toward the goal and drive straight at it. A *hit point* H is declared when a sensed
+    return lies in the body-wide strip toward the goal nearer than ``standoff_m`` beyond the
+    body (or the bumper touches); the state becomes ``FOLLOW_BOUNDARY``.
+``FOLLOW_BOUNDARY``
+    Follow the obstacle's boundary at the standoff (``fuzzynav.wall_following``) in the fixed
+    local direction.
+
+    * Bug1 circles the whole boundary, recording the point L nearest the goal and the boundary
+      length travelled to it, until odometry says it is back at H (within
+      ``return_tolerance_m``, after having been more than twice that away). Then
+      ``GO_TO_LEAVE_POINT``.
+    * Bug2 leaves at the first point Q on the M-line (start-goal segment, within
+      ``mline_tolerance_m`` or crossed since the last cycle) with d(Q, goal) < d(H, goal) -
+      ``leave_margin_m`` *from which the goal direction is free* (no return in the body-wide
+      strip toward the goal within ``leave_clearance_m`` beyond the standoff). Crossing the
+      M-line elsewhere does nothing. Back at H: the goal is unreachable.
+``GO_TO_LEAVE_POINT`` (Bug1 only)
+    Follow the boundary to L the shorter way, by the recorded boundary lengths: on in the same
+    direction if L lies within the first half of the circumference, else the other way round
+    (the wall on the other side). At L (odometry within ``leave_tolerance_m``, or the boundary
+    length to it travelled plus ``leave_slack_m``): leave toward the goal if its direction is
+    free, else the goal is unreachable (the segment L-goal enters the obstacle).
+
+Conventions. The *local direction* is the way the robot turns at a hit point, as in Lumelsky's
+"local direction left": **Bug2(L) turns left, keeping the obstacle on its right hand**
+(clockwise around an obstacle), **Bug2(R) turns right, obstacle on its left hand**
+(counter-clockwise). The paper's Fig. 2 does not say which it used (the OCR kept only the
+captions). Bug1 uses the left local direction, Lumelsky's default.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
+from fuzzynav.behaviors import Command, wrap_angle
+from fuzzynav.run_result import BEHAVIORS, RunResult, Trace
+from fuzzynav.scenario import Scenario
+from fuzzynav.wall_following import WallFollowingParams, follow, free_distance, wall_estimate
+
+__all__ = ["BUG_CONTROLLERS", "BugParams", "BugRun", "bug_params", "run_bug"]
+
+#: Controller name -> (algorithm, local direction: +1 turns left at a hit, -1 turns right).
+BUG_CONTROLLERS: dict[str, tuple[str, int]] = {
+    "bug1": ("bug1", +1),
+    "bug2-left": ("bug2", +1),
+    "bug2-right": ("bug2", -1),
+}
+
+MOVE_TO_GOAL = "MOVE_TO_GOAL"
+FOLLOW_BOUNDARY = "FOLLOW_BOUNDARY"
+GO_TO_LEAVE_POINT = "GO_TO_LEAVE_POINT"
+
+
+@dataclass(frozen=True)
+class BugParams:
+    """The Bug baselines' parameters.
+
+    Attributes:
+        time_limit_s: the run fails when the clock passes this (SPEC §11).
+        goal_tolerance_m: success when the true position is this near the goal.
+        cycle_s: control cycle.
+        standoff_m: clearance between the body and the boundary it follows (the wall is kept
+            at body radius + standoff from the centre); also the hit distance.
+        max_speed_mps: speed toward the goal.
+        heading_gain: turn rate per radian of heading error toward the goal, 1/s.
+        approach_gain: toward an obstacle the speed is at most this times the gap beyond the
+            hit distance, 1/s (so the robot stops at the standoff, not past it).
+        body_margin_m: the strips ahead are the body's width plus this on each side.
+        return_tolerance_m: back at H when odometry puts the robot this near it.
+        leave_tolerance_m: Bug1 is at L when odometry puts the robot this near it.
+        leave_slack_m: Bug1 gives up looking for L this far past its recorded boundary length.
+        leave_clearance_m: the goal direction is free when the strip toward it is empty this
+            far beyond the standoff.
+        mline_tolerance_m: Bug2 is on the M-line within this distance of it.
+        leave_margin_m: Bug2 leaves only where d(Q, goal) < d(H, goal) minus this.
+        wall: the wall follower's gains.
+    """
+
+    time_limit_s: float = 1500.0
+    goal_tolerance_m: float = 0.3
+    cycle_s: float = 0.25
+    standoff_m: float = 0.3
+    max_speed_mps: float = 0.5
+    heading_gain: float = 2.0
+    approach_gain: float = 0.8
+    body_margin_m: float = 0.05
+    return_tolerance_m: float = 0.35
+    leave_tolerance_m: float = 0.25
+    leave_slack_m: float = 1.0
+    leave_clearance_m: float = 0.6
+    mline_tolerance_m: float = 0.1
+    leave_margin_m: float = 0.1
+    wall: WallFollowingParams = field(default_factory=WallFollowingParams)
+
+
+def bug_params(**params: Any) -> BugParams:
+    """``BugParams`` from flat keywords: its own fields and ``WallFollowingParams``' fields.
+
+    Raises:
+        ConfigError: an unknown keyword.
+    """
+    own = {f.name for f in fields(BugParams)} - {"wall"}
+    wall = {f.name for f in fields(WallFollowingParams)}
+    bad = sorted(set(params) - own - wall)
+    if bad:
+        raise ConfigError(f"{bad[0]} = {params[bad[0]]!r}: not a parameter of the Bug controllers")
+    follower = WallFollowingParams(**{k: v for k, v in params.items() if k in wall})
+    return BugParams(**{k: v for k, v in params.items() if k in own}, wall=follower)
+
+
+@dataclass(eq=False)
+class BugRun:
+    """One Bug controller's state machine over one simulator.
+
+    ``cycle()`` runs one control cycle: it reads the belief and the scan, changes state as the
+    definition says and returns the command. ``verdict`` becomes "unreachable" when the
+    algorithm proves the goal cannot be reached.
+    """
+
+    algorithm: str
+    local_direction: int
+    sim: Simulator
+    goal_xy: tuple[float, float]
+    params: BugParams
+    state: str = MOVE_TO_GOAL
+    verdict: str | None = None
+    #: The wall side while following: +1 the obstacle on the left, -1 on the right.
+    side: int = 0
+    hit_xy: tuple[float, float] = (math.nan, math.nan)
+    left_hit: bool = False
+    boundary_m: float = 0.0
+    leave_xy: tuple[float, float] = (math.nan, math.nan)
+    leave_goal_m: float = math.inf
+    leave_boundary_m: float = 0.0
+    target_boundary_m: float = 0.0
+    start_xy: tuple[float, float] = (math.nan, math.nan)
+    last_xy: tuple[float, float] = (math.nan, math.nan)
+    last_mline_m: float = math.nan
+
+    def __post_init__(self) -> None:
+        x, y, _ = self.sim.believed
+        self.start_xy = self.last_xy = (x, y)
+        self.last_mline_m = self._mline_offset((x, y))
+
+    @property
+    def robot(self) -> Nomad200:
+        """The simulated robot."""
+        return self.sim.robot
+
+    @property
+    def target_xy(self) -> tuple[float, float]:
+        """Where the robot is heading this cycle: the goal, L, or NaN while circling."""
+        if self.state == MOVE_TO_GOAL:
+            return self.goal_xy
+        if self.state == GO_TO_LEAVE_POINT:
+            return self.leave_xy
+        return (math.nan, math.nan)
+
+    def cycle(self) -> Command:
+        """One control cycle: the state's transitions, then its command."""
+        x, y, theta = self.sim.believed
+        here = (x, y)
+        step_m = math.dist(here, self.last_xy)
+        self.last_xy = here
+        goal_m = math.dist(here, self.goal_xy)
+        goal_bearing = wrap_angle(math.atan2(self.goal_xy[1] - y, self.goal_xy[0] - x) - theta)
+        mline = self._mline_offset(here)
+        on_mline = abs(mline) <= self.params.mline_tolerance_m or (mline * self.last_mline_m < 0.0)
+        self.last_mline_m = mline
+        if self.state == MOVE_TO_GOAL and self._hit(goal_bearing, goal_m):
+            self._start_boundary(here)
+        elif self.state in (FOLLOW_BOUNDARY, GO_TO_LEAVE_POINT):
+            self.boundary_m += step_m
+            near_hit = math.dist(here, self.hit_xy)
+            if near_hit > 2.0 * self.params.return_tolerance_m:
+                self.left_hit = True
+            back_at_hit = self.left_hit and near_hit <= self.params.return_tolerance_m
+            if self.algorithm == "bug1":
+                self._bug1(here, goal_m, goal_bearing, back_at_hit)
+            else:
+                self._bug2(goal_m, goal_bearing, on_mline, back_at_hit)
+        if self.verdict is not None:
+            return Command(0.0, 0.0)
+        if self.state == MOVE_TO_GOAL:
+            return self._toward(goal_bearing)
+        return self._follow()
+
+    # -- transitions ---------------------------------------------------------------------------
+
+    def _start_boundary(self, here: tuple[float, float]) -> None:
+        """A hit: remember H and start following in the local direction."""
+        self.state = FOLLOW_BOUNDARY
+        # Turning left at the hit puts the obstacle on the right.
+        self.side = -self.local_direction
+        self.hit_xy = here
+        self.left_hit = False
+        self.boundary_m = 0.0
+        self.leave_xy = here
+        self.leave_goal_m = math.dist(here, self.goal_xy)
+        self.leave_boundary_m = 0.0
+
+    def _bug1(self, here: tuple[float, float], goal_m: float, goal_bearing: float, back_at_hit: bool) -> None:
+        """Bug1's circumnavigation and its way back to L."""
+        p = self.params
+        if self.state == FOLLOW_BOUNDARY:
+            if goal_m < self.leave_goal_m:
+                self.leave_xy, self.leave_goal_m, self.leave_boundary_m = here, goal_m, self.boundary_m
+            if back_at_hit:
+                circumference = self.boundary_m
+                self.state = GO_TO_LEAVE_POINT
+                self.boundary_m = 0.0
+                if self.leave_boundary_m <= circumference / 2.0:
+                    self.target_boundary_m = self.leave_boundary_m
+                else:
+                    self.side = -self.side
+                    self.target_boundary_m = circumference - self.leave_boundary_m
+        elif self.state == GO_TO_LEAVE_POINT:
+            at_leave = math.dist(here, self.leave_xy) <= p.leave_tolerance_m
+            if at_leave or self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
+                if self._goal_direction_free(goal_bearing):
+                    self.state = MOVE_TO_GOAL
+                else:
+                    self.verdict = "unreachable"
+
+    def _bug2(self, goal_m: float, goal_bearing: float, on_mline: bool, back_at_hit: bool) -> None:
+        """Bug2's leave test on the M-line, and its unreachability test at H."""
+        hit_goal_m = math.dist(self.hit_xy, self.goal_xy)
+        closer = goal_m < hit_goal_m - self.params.leave_margin_m
+        if on_mline and closer and self._goal_direction_free(goal_bearing):
+            self.state = MOVE_TO_GOAL
+            return
+        if back_at_hit:
+            self.verdict = "unreachable"
+
+    # -- sensing -------------------------------------------------------------------------------
+
+    def _strip_m(self, bearing_rad: float) -> float:
+        """The free distance along ``bearing_rad`` in a strip as wide as the body plus margins."""
+        half = self.robot.body_radius_m + self.params.body_margin_m
+        return free_distance(self.sim.scan, self.robot, bearing_rad, half)
+
+    def _hit_m(self) -> float:
+        """The hit distance from the centre: the body radius plus the standoff."""
+        return self.robot.body_radius_m + self.params.standoff_m
+
+    def _hit(self, goal_bearing: float, goal_m: float) -> bool:
+        """Whether an obstacle blocks the way to the goal within the standoff (or touches)."""
+        if self.sim.in_contact:
+            return True
+        reach = min(self._hit_m(), goal_m + self.robot.body_radius_m)
+        return self._strip_m(goal_bearing) < reach
+
+    def _goal_direction_free(self, goal_bearing: float) -> bool:
+        """Whether the strip toward the goal is empty to the leave clearance past the standoff."""
+        return self._strip_m(goal_bearing) >= self._hit_m() + self.params.leave_clearance_m
+
+    def _mline_offset(self, xy: tuple[float, float]) -> float:
+        """Signed distance from the M-line (NaN beyond its ends, so no crossing is seen there)."""
+        (sx, sy), (gx, gy) = self.start_xy, self.goal_xy
+        dx, dy = gx - sx, gy - sy
+        length = math.hypot(dx, dy)
+        if length == 0.0:
+            return 0.0
+        t = ((xy[0] - sx) * dx + (xy[1] - sy) * dy) / (length * length)
+        if not 0.0 <= t <= 1.0:
+            return math.nan
+        return (dx * (xy[1] - sy) - dy * (xy[0] - sx)) / length
+
+    # -- commands ------------------------------------------------------------------------------
+
+    def _toward(self, goal_bearing: float) -> Command:
+        """Turn toward the goal and drive at it, slowing to stop at the standoff."""
+        p = self.params
+        omega = max(-p.wall.max_turn_radps, min(p.wall.max_turn_radps, p.heading_gain * goal_bearing))
+        if abs(goal_bearing) > math.radians(45.0):
+            return Command(0.0, omega)
+        gap = self._strip_m(0.0) - self._hit_m()
+        v = min(p.max_speed_mps, max(0.05, p.approach_gain * gap)) * math.cos(goal_bearing) ** 2
+        return Command(v, omega)
+
+    def _follow(self) -> Command:
+        """The wall follower's command on the current side."""
+        p = self.params
+        distance = self._hit_m()
+        front_blocked = self._strip_m(0.0) < self.robot.body_radius_m + 0.5 * p.standoff_m
+        wall = wall_estimate(np.asarray(self.sim.scan.ir_m, dtype=np.float64), self.side, self.robot)
+        return follow(wall, self.side, distance, front_blocked, p.wall)
+
+
+def run_bug(
+    scenario: Scenario,
+    controller: str,
+    seed: int = 0,
+    params: BugParams | None = None,
+    *,
+    robot: Nomad200 | None = None,
+    motion: dict[str, Any] | None = None,
+) -> RunResult:
+    """One run of the Bug controller ``controller`` ("bug1", "bug2-left", "bug2-right").
+
+    ``motion`` holds the simulator's noise parameters (``fuzzynav.Simulator``'s keywords).
+
+    Raises:
+        ConfigError: an unknown controller.
+    """
+    if controller not in BUG_CONTROLLERS:
+        raise ConfigError(f"controller = {controller!r}: expected one of {', '.join(BUG_CONTROLLERS)}")
+    p = params or BugParams()
+    algorithm, direction = BUG_CONTROLLERS[controller]
+    sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=robot, **(motion or {}))
+    bug = BugRun(algorithm, direction, sim, scenario.goal_xy, p)
+    rows: list[tuple[float, ...]] = []
+    chosen: list[int] = []
+    counts: Counter[str] = Counter()
+    gx, gy = scenario.goal_xy
+    nan5 = (math.nan,) * 5
+    reason = "timeout"
+    while True:
+        tx, ty, _ = sim.truth
+        if math.hypot(tx - gx, ty - gy) <= p.goal_tolerance_m:
+            reason = "goal"
+            break
+        if sim.clock_s >= p.time_limit_s:
+            break
+        command = bug.cycle()
+        if bug.verdict is not None:
+            reason = bug.verdict
+            break
+        state = bug.state
+        sim.step(command.v_mps, command.omega_radps, command.dt_s or p.cycle_s)
+        counts[state] += 1
+        chosen.append(BEHAVIORS.index(state))
+        rows.append((sim.clock_s, *sim.truth, *sim.believed, *nan5, *bug.target_xy))
+
+    table = np.array(rows, dtype=np.float64).reshape(-1, 14)
+    trace = Trace(
+        time_s=table[:, 0].copy(),
+        true_pose=table[:, 1:4].copy(),
+        believed_pose=table[:, 4:7].copy(),
+        behavior=np.array(chosen, dtype=np.int8),
+        inputs=table[:, 7:12].copy(),
+        subgoal_xy=table[:, 12:14].copy(),
+    )
+    tx, ty, _ = sim.truth
+    bx, by, _ = sim.believed
+    return RunResult(
+        controller=controller,
+        seed=seed,
+        success=reason == "goal",
+        reason=reason,
+        time_s=sim.clock_s,
+        path_length_m=sim.path_length_m,
+        collisions=sim.collisions,
+        final_error_m=math.hypot(tx - bx, ty - by),
+        goal_distance_m=math.hypot(tx - gx, ty - gy),
+        behavior_counts=dict(counts),
+        plans_xy=(),
+        trace=trace,
+    )
