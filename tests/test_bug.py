@@ -1,0 +1,147 @@
+"""The Bug baselines (Bug1, Bug2(L), Bug2(R)) driving the robot: whole runs, judged on the truth."""
+
+import math
+
+import numpy as np
+import pytest
+from bug_worlds import closed_room, separated_boxes, spiral, u_trap
+from fuzzynav import ConfigError, Nomad200, run
+from fuzzynav.bug import BugParams
+from fuzzynav.run_result import BEHAVIORS
+
+BUGS = ("bug1", "bug2-left", "bug2-right")
+EXACT_MOTION = {"translation_noise": 0.0, "rotation_noise": 0.0, "rotation_noise_per_m_rad": 0.0, "bias": 0.0}
+#: The standoff boundary's distance from an obstacle: body radius plus the default standoff.
+RHO_M = 0.2625 + BugParams().standoff_m
+
+
+def exact_robot() -> Nomad200:
+    """A Nomad 200 whose sonar and infrared readings carry no noise."""
+    return Nomad200(sonar_noise_m=0.0, sonar_noise_per_m=0.0, ir_noise_m=0.0)
+
+
+def box_gap(box: tuple[float, float, float, float], x: float, y: float) -> float:
+    """Distance from a point to an axis-aligned box."""
+    return math.hypot(max(box[0] - x, x - box[2], 0.0), max(box[1] - y, y - box[3], 0.0))
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_zero_noise_separated_boxes_reach_the_goal_within_lumelsky_bounds(controller: str) -> None:
+    # Bug1 <= D + 1.5 sum p_i; Bug2 <= D + 1/2 sum n_i p_i with n_i = 2 for a convex obstacle the
+    # M-line crosses. p_i: the perimeter of the standoff boundary of each obstacle met (its path
+    # came within the standoff boundary + 0.15 m). Tolerance: 0.5 m for the stops at standoff.
+    reached, excess = 0, []
+    for seed in range(50):
+        scenario, boxes = separated_boxes(seed)
+        result = run(scenario, controller, seed, robot=exact_robot(), **EXACT_MOTION)
+        assert result.collisions == 0, (seed, result.collisions)
+        if not result.success:
+            continue
+        reached += 1
+        path = result.trace.true_pose[:, :2]
+        met = [b for b in boxes if min(box_gap(b, x, y) for x, y in path) < RHO_M + 0.15]
+        perimeters = [2.0 * (b[2] - b[0] + b[3] - b[1]) + math.tau * RHO_M for b in met]
+        factor = 1.5 if controller == "bug1" else 1.0
+        bound = scenario.straight_line_m + factor * sum(perimeters)
+        excess.append((result.path_length_m - bound, seed))
+        assert result.path_length_m <= bound + 0.5, (seed, result.path_length_m, bound)
+    assert reached == 50, f"{controller}: {reached}/50 reached the goal"
+    assert max(excess)[0] < 0.0, f"worst path minus bound {max(excess)}"
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_a_goal_inside_a_closed_room_is_reported_unreachable(controller: str) -> None:
+    for seed in range(3):
+        result = run(closed_room(), controller, seed)
+        assert result.reason == "unreachable", (seed, result.reason)
+        assert not result.success
+        assert result.time_s < 200.0, result.time_s
+        assert result.collisions == 0
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_the_u_trap_is_escaped(controller: str) -> None:
+    result = run(u_trap(), controller, 1, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
+def test_bug2_left_and_right_go_around_the_u_trap_on_different_sides() -> None:
+    # The U spans y = 3..7 across the M-line y = 5: left (turn left at the hit, the obstacle on
+    # the right hand) passes above it, right passes below.
+    for seed in range(3):
+        left = run(u_trap(), "bug2-left", seed)
+        right = run(u_trap(), "bug2-right", seed)
+        assert left.success, left.reason
+        assert right.success, right.reason
+        assert left.trace.true_pose[:, 1].max() > 7.0
+        assert left.trace.true_pose[:, 1].min() > 4.5
+        assert right.trace.true_pose[:, 1].min() < 3.0
+        assert right.trace.true_pose[:, 1].max() < 5.5
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_the_spiral_is_escaped(controller: str) -> None:
+    result = run(spiral(), controller, 2, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
+def test_bug2_left_and_right_leave_the_spiral_on_different_sides() -> None:
+    # The spiral's way out is at its lower left; the M-line is y = 6. Left climbs over the top
+    # (y > 10), right runs along the bottom (y < 1.5) and never goes above the M-line by much.
+    left = run(spiral(), "bug2-left", 2, robot=exact_robot(), **EXACT_MOTION)
+    right = run(spiral(), "bug2-right", 2, robot=exact_robot(), **EXACT_MOTION)
+    assert left.trace.true_pose[:, 1].max() > 10.0
+    assert right.trace.true_pose[:, 1].min() < 1.5
+    assert right.trace.true_pose[:, 1].max() < 6.5
+
+
+@pytest.mark.parametrize(("controller", "floor"), [("bug1", 17), ("bug2-left", 18), ("bug2-right", 18)])
+def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: int) -> None:
+    results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(20)]
+    reached = sum(r.success for r in results)
+    failed = [(r.seed, r.reason) for r in results if not r.success]
+    assert reached >= floor, f"{controller}: {reached}/20 reached the goal with the default noise; {failed}"
+    assert sum(r.collisions for r in results) == 0
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_the_same_seed_gives_the_same_trace_bit_for_bit(controller: str) -> None:
+    scenario = separated_boxes(3)[0]
+    a, b = run(scenario, controller, 7), run(scenario, controller, 7)
+    for name in ("time_s", "true_pose", "believed_pose", "behavior", "inputs", "subgoal_xy"):
+        assert np.array_equal(getattr(a.trace, name), getattr(b.trace, name), equal_nan=True), name
+    assert (a.reason, a.time_s, a.path_length_m) == (b.reason, b.time_s, b.path_length_m)
+
+
+def test_result_and_trace_look_like_the_fuzzy_controllers() -> None:
+    result = run(separated_boxes(1)[0], "bug1", 1, time_limit_s=600.0)
+    n = len(result.trace)
+    assert result.controller == "bug1"
+    assert result.trace.true_pose.shape == result.trace.believed_pose.shape == (n, 3)
+    assert result.trace.inputs.shape == (n, 5)
+    assert np.isnan(result.trace.inputs).all()
+    assert result.trace.behavior.dtype == np.int8
+    names = {BEHAVIORS[i] for i in np.unique(result.trace.behavior)}
+    assert names <= {"MOVE_TO_GOAL", "FOLLOW_BOUNDARY", "GO_TO_LEAVE_POINT"}
+    assert sum(result.behavior_counts.values()) == n
+    assert result.success == (result.reason == "goal")
+    assert result.plans_xy == ()
+
+
+def test_a_short_time_limit_times_out() -> None:
+    result = run(separated_boxes(1)[0], "bug2-left", 1, time_limit_s=5.0)
+    assert result.reason == "timeout"
+    assert not result.success
+    assert 5.0 <= result.time_s < 5.5
+
+
+def test_unknown_parameters_are_named() -> None:
+    with pytest.raises(ConfigError, match="rulebase"):
+        run(separated_boxes(0)[0], "bug1", rulebase="paper")
+    with pytest.raises(ConfigError, match="bug3"):
+        run(separated_boxes(0)[0], "bug3")
+    # Wall follower parameters pass through flat.
+    result = run(separated_boxes(0)[0], "bug2-right", 0, follow_speed_mps=0.2, standoff_m=0.35)
+    assert result.success, result.reason
