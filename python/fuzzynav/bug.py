@@ -87,13 +87,16 @@ class BugParams:
             far beyond the standoff.
         mline_tolerance_m: Bug2 is on the M-line within this distance of it.
         leave_margin_m: Bug2 leaves only where d(Q, goal) < d(H, goal) minus this.
+        trail_spacing_m: the boundary trail (for loop closure) keeps a pose every this far.
+        loop_min_m: a loop closes only on a trail pose at least this far back along the boundary.
+        loop_heading_rad: ... and only with a heading within this of the trail pose's.
         wall: the wall follower's gains.
     """
 
     time_limit_s: float = 1500.0
     goal_tolerance_m: float = 0.3
     cycle_s: float = 0.25
-    standoff_m: float = 0.3
+    standoff_m: float = 0.2
     max_speed_mps: float = 0.5
     heading_gain: float = 2.0
     approach_gain: float = 0.8
@@ -101,9 +104,12 @@ class BugParams:
     return_tolerance_m: float = 0.35
     leave_tolerance_m: float = 0.25
     leave_slack_m: float = 1.0
-    leave_clearance_m: float = 0.6
+    leave_clearance_m: float = 0.25
     mline_tolerance_m: float = 0.1
     leave_margin_m: float = 0.1
+    trail_spacing_m: float = 0.2
+    loop_min_m: float = 3.0
+    loop_heading_rad: float = math.radians(45.0)
     wall: WallFollowingParams = field(default_factory=WallFollowingParams)
 
 
@@ -150,6 +156,8 @@ class BugRun:
     start_xy: tuple[float, float] = (math.nan, math.nan)
     last_xy: tuple[float, float] = (math.nan, math.nan)
     last_mline_m: float = math.nan
+    #: The boundary followed since the hit: (x, y, theta, boundary length) every trail spacing.
+    trail: list[tuple[float, float, float, float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         x, y, _ = self.sim.believed
@@ -188,11 +196,11 @@ class BugRun:
             near_hit = math.dist(here, self.hit_xy)
             if near_hit > 2.0 * self.params.return_tolerance_m:
                 self.left_hit = True
-            back_at_hit = self.left_hit and near_hit <= self.params.return_tolerance_m
+            loop_m = self._closed_loop(here, theta, near_hit)
             if self.algorithm == "bug1":
-                self._bug1(here, goal_m, goal_bearing, back_at_hit)
+                self._bug1(here, goal_m, goal_bearing, loop_m)
             else:
-                self._bug2(goal_m, goal_bearing, on_mline, back_at_hit)
+                self._bug2(goal_m, goal_bearing, on_mline, loop_m)
         if self.verdict is not None:
             return Command(0.0, 0.0)
         if self.state == MOVE_TO_GOAL:
@@ -212,22 +220,56 @@ class BugRun:
         self.leave_xy = here
         self.leave_goal_m = math.dist(here, self.goal_xy)
         self.leave_boundary_m = 0.0
+        self.trail = []
 
-    def _bug1(self, here: tuple[float, float], goal_m: float, goal_bearing: float, back_at_hit: bool) -> None:
+    def _closed_loop(self, here: tuple[float, float], theta: float, near_hit: float) -> float | None:
+        """Where the boundary loop closed (its start's boundary length), or ``None`` while open.
+
+        Back at H closes the loop at 0. So does coming back onto the trail, at a pose passed at
+        least ``loop_min_m`` earlier with about the same heading: the follower is repeating a
+        loop that does not pass through H (two obstacles closer than twice the standoff are
+        one boundary one way round and a passage the other; odometry drift can also miss H).
+        """
+        p = self.params
+        if self.state != FOLLOW_BOUNDARY:
+            return None
+        if self.left_hit and near_hit <= p.return_tolerance_m:
+            return 0.0
+        if not self.trail or self.boundary_m - self.trail[-1][3] >= p.trail_spacing_m:
+            self.trail.append((here[0], here[1], theta, self.boundary_m))
+        older = [t for t in self.trail if t[3] <= self.boundary_m - p.loop_min_m]
+        if not older:
+            return None
+        trail = np.array(older)
+        near = np.hypot(trail[:, 0] - here[0], trail[:, 1] - here[1]) <= p.return_tolerance_m
+        turned = np.abs((trail[:, 2] - theta + math.pi) % math.tau - math.pi)
+        closing = np.flatnonzero(near & (turned <= p.loop_heading_rad))
+        return float(trail[closing[0], 3]) if closing.size else None
+
+    def _bug1(
+        self, here: tuple[float, float], goal_m: float, goal_bearing: float, loop_m: float | None
+    ) -> None:
         """Bug1's circumnavigation and its way back to L."""
         p = self.params
         if self.state == FOLLOW_BOUNDARY:
             if goal_m < self.leave_goal_m:
                 self.leave_xy, self.leave_goal_m, self.leave_boundary_m = here, goal_m, self.boundary_m
-            if back_at_hit:
-                circumference = self.boundary_m
+            if loop_m is not None:
+                if loop_m > 0.0:
+                    # A loop without H: L is the trail's point nearest the goal on the loop.
+                    loop = [t for t in self.trail if t[3] >= loop_m]
+                    best = min(loop, key=lambda t: math.dist(t[:2], self.goal_xy))
+                    self.leave_xy, self.leave_boundary_m = (best[0], best[1]), best[3]
+                    self.leave_goal_m = math.dist(self.leave_xy, self.goal_xy)
+                circumference = self.boundary_m - loop_m
+                ahead_m = self.leave_boundary_m - loop_m
                 self.state = GO_TO_LEAVE_POINT
                 self.boundary_m = 0.0
-                if self.leave_boundary_m <= circumference / 2.0:
-                    self.target_boundary_m = self.leave_boundary_m
+                if ahead_m <= circumference / 2.0:
+                    self.target_boundary_m = ahead_m
                 else:
                     self.side = -self.side
-                    self.target_boundary_m = circumference - self.leave_boundary_m
+                    self.target_boundary_m = circumference - ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
             at_leave = math.dist(here, self.leave_xy) <= p.leave_tolerance_m
             if at_leave or self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
@@ -236,14 +278,14 @@ class BugRun:
                 else:
                     self.verdict = "unreachable"
 
-    def _bug2(self, goal_m: float, goal_bearing: float, on_mline: bool, back_at_hit: bool) -> None:
+    def _bug2(self, goal_m: float, goal_bearing: float, on_mline: bool, loop_m: float | None) -> None:
         """Bug2's leave test on the M-line, and its unreachability test at H."""
         hit_goal_m = math.dist(self.hit_xy, self.goal_xy)
         closer = goal_m < hit_goal_m - self.params.leave_margin_m
         if on_mline and closer and self._goal_direction_free(goal_bearing):
             self.state = MOVE_TO_GOAL
             return
-        if back_at_hit:
+        if loop_m is not None:
             self.verdict = "unreachable"
 
     # -- sensing -------------------------------------------------------------------------------
