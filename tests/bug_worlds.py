@@ -100,3 +100,10 @@ def spiral() -> Scenario:
     world.add_box(4.0, 8.5 - t, 10.0, 8.5)  # inner top
     world.add_box(4.0, 3.5, 4.0 + t, 8.5)  # inner left
     return Scenario(world, (6.0, 6.0), (14.5, 6.0))
+
+
+def box_by_the_wall(gap_m: float) -> Scenario:
+    """A box ``gap_m`` above the arena's bottom wall, across the M-line y = 2.5."""
+    world = World(12.0, 8.0)
+    world.add_box(5.0, gap_m, 7.0, 4.0)
+    return Scenario(world, (1.5, 2.5), (10.5, 2.5))

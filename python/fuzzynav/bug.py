@@ -87,6 +87,8 @@ class BugParams:
             far beyond the standoff.
         mline_tolerance_m: Bug2 is on the M-line within this distance of it.
         leave_margin_m: Bug2 leaves only where d(Q, goal) < d(H, goal) minus this.
+        gap_margin_m: the follower treats a gap as closed when it is narrower than twice the
+            standoff distance minus this (see ``_follow``).
         trail_spacing_m: the boundary trail (for loop closure) keeps a pose every this far.
         loop_min_m: a loop closes only on a trail pose at least this far back along the boundary.
         loop_heading_rad: ... and only with a heading within this of the trail pose's.
@@ -107,6 +109,7 @@ class BugParams:
     leave_clearance_m: float = 0.25
     mline_tolerance_m: float = 0.1
     leave_margin_m: float = 0.1
+    gap_margin_m: float = 0.05
     trail_spacing_m: float = 0.2
     loop_min_m: float = 3.0
     loop_heading_rad: float = math.radians(45.0)
@@ -338,7 +341,14 @@ class BugRun:
         """The wall follower's command on the current side."""
         p = self.params
         distance = self._hit_m()
-        front_blocked = self._strip_m(0.0) < self.robot.body_radius_m + 0.5 * p.standoff_m
+        # Ahead is blocked by a return in the body's strip, widened on the side away from the
+        # wall to the standoff distance: a gap narrower than twice the standoff is closed,
+        # whichever way the robot comes to it (the boundary of the standoff-inflated obstacles).
+        body = self.robot.body_radius_m + p.body_margin_m
+        wide = distance - p.gap_margin_m
+        left, right = (body, wide) if self.side > 0 else (wide, body)
+        ahead = free_distance(self.sim.scan, self.robot, 0.0, right, left)
+        front_blocked = ahead < self.robot.body_radius_m + 0.5 * p.standoff_m
         wall = wall_estimate(np.asarray(self.sim.scan.ir_m, dtype=np.float64), self.side, self.robot)
         return follow(wall, self.side, distance, front_blocked, p.wall)
 

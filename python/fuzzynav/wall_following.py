@@ -85,7 +85,9 @@ def wall_estimate(ir_m: NDArray[np.float64], side: int, robot: Nomad200) -> Wall
     n = points.shape[0]
     bearing = points[:, 0]
     # The following half of the ring plus the front sensors (up to 22.5 deg on the other side).
-    usable = (side * np.sin(bearing) > -0.39) & ~np.isnan(points[:, 1])
+    # The three rearmost sensors are left out: behind the robot they see the wall it turned
+    # away from at a closed gap, never the wall it is to follow.
+    usable = (side * np.sin(bearing) > -0.39) & (np.abs(bearing) < 0.76 * math.pi) & ~np.isnan(points[:, 1])
     if not usable.any():
         return None
     dist = np.where(usable, np.hypot(points[:, 1], points[:, 2]), np.inf)
@@ -106,22 +108,26 @@ def wall_estimate(ir_m: NDArray[np.float64], side: int, robot: Nomad200) -> Wall
     return WallEstimate(math.hypot(foot[0], foot[1]), math.atan2(foot[1], foot[0]))
 
 
-def free_distance(scan: Scan, robot: Nomad200, direction_rad: float, half_width_m: float) -> float:
+def free_distance(
+    scan: Scan, robot: Nomad200, direction_rad: float, half_width_m: float, left_m: float | None = None
+) -> float:
     """How far from the centre the nearest sensed return lies along ``direction_rad`` (robot frame).
 
     Only returns within ``half_width_m`` of the line count (a strip as wide as the body plus a
-    margin); ``inf`` when the strip is empty. Infrared and sonar returns both count, sonar at
+    margin; ``left_m``, when given, is the strip's extent on the left instead); ``inf`` when the
+    strip is empty. Infrared and sonar returns both count, sonar at
     its axis bearing (a reading clamped at the sonar's minimum counts there).
     """
     c, s = math.cos(direction_rad), math.sin(direction_rad)
     ring = robot.sensor_ring_radius_m
     nearest = math.inf
+    left = half_width_m if left_m is None else left_m
     for ranges, max_m in ((scan.ir_m, robot.ir_max_range_m), (scan.sonar_m, robot.sonar_max_range_m)):
         pts = ring_points(np.asarray(ranges, dtype=np.float64), max_m, ring)
         ok = ~np.isnan(pts[:, 1])
         along = pts[ok, 1] * c + pts[ok, 2] * s
         across = -pts[ok, 1] * s + pts[ok, 2] * c
-        ahead = along[(along > 0.0) & (np.abs(across) < half_width_m)]
+        ahead = along[(along > 0.0) & (across > -half_width_m) & (across < left)]
         if ahead.size:
             nearest = min(nearest, float(ahead.min()))
     return nearest
