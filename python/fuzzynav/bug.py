@@ -25,9 +25,11 @@ published definitions:
 ``GO_TO_LEAVE_POINT`` (Bug1 only)
     Follow the boundary to L the shorter way, by the recorded boundary lengths: on in the same
     direction if L lies within the first half of the circumference, else the other way round
-    (the wall on the other side). At L (odometry within ``leave_tolerance_m``, or the boundary
-    length to it travelled plus ``leave_slack_m``): leave toward the goal if its direction is
-    free, else the goal is unreachable (the segment L-goal enters the obstacle).
+    (the wall on the other side). At L (odometry within ``leave_tolerance_m``): leave toward
+    the goal if its direction is free, else the goal is unreachable (the segment L-goal enters
+    the obstacle). Past L's boundary length plus ``leave_slack_m`` without meeting L (odometry
+    drifted, or the lap took another way): leave if the goal direction is free there, else a
+    new hit there and ``FOLLOW_BOUNDARY`` again.
 
 Conventions. The *local direction* is the way the robot turns at a hit point, as in Lumelsky's
 "local direction left": **Bug2(L) turns left, keeping the obstacle on its right hand**
@@ -82,7 +84,8 @@ class BugParams:
         body_margin_m: the strips ahead are the body's width plus this on each side.
         return_tolerance_m: back at H when odometry puts the robot this near it.
         leave_tolerance_m: Bug1 is at L when odometry puts the robot this near it.
-        leave_slack_m: Bug1 gives up looking for L this far past its recorded boundary length.
+        leave_slack_m: Bug1 leaves (goal direction free) or circles again from where it is
+            when it has gone this far past L's recorded boundary length without meeting L.
         leave_clearance_m: the goal direction is free when the strip toward it is empty this
             far beyond the standoff.
         mline_tolerance_m: Bug2 is on the M-line within this distance of it.
@@ -274,12 +277,19 @@ class BugRun:
                     self.side = -self.side
                     self.target_boundary_m = circumference - ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
-            at_leave = math.dist(here, self.leave_xy) <= p.leave_tolerance_m
-            if at_leave or self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
+            if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
                 if self._goal_direction_free(goal_bearing):
                     self.state = MOVE_TO_GOAL
                 else:
                     self.verdict = "unreachable"
+            elif self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
+                # Past L's boundary length and L not met: odometry drifted, or this lap took
+                # another way (the follower did not repeat its loop). Leave if the goal
+                # direction is free here, else circle again from here as a new hit.
+                if self._goal_direction_free(goal_bearing):
+                    self.state = MOVE_TO_GOAL
+                else:
+                    self._start_boundary(here)
 
     def _bug2(self, goal_m: float, goal_bearing: float, on_mline: bool, loop_m: float | None) -> None:
         """Bug2's leave test on the M-line, and its unreachability test at H."""
