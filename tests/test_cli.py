@@ -198,3 +198,15 @@ def test_run_errors_exit_with_status_2(runner: CliRunner, tmp_path: Path) -> Non
     result = runner.invoke(app, ["run", "--plot", str(tmp_path / "run.jpg")])
     assert result.exit_code == 2
     assert ".png" in result.output
+
+
+@pytest.mark.parametrize("controller", ["bug1", "bug2-left", "bug2-right"])
+def test_run_drives_the_bug_baselines_too(runner: CliRunner, controller: str, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["run", "--controller", controller, "--plot", str(tmp_path / "bug.png")])
+    assert result.exit_code == 0, result.output
+    assert re.search(r"success\W+True \(goal\)", result.output), result.output
+    assert (tmp_path / "bug.png").exists()
+    refused = runner.invoke(app, ["run", "--controller", controller, "--rulebase", "paper"])
+    assert refused.exit_code == 2
+    flat = " ".join(re.sub(r"[│╭╮╰╯─]", " ", refused.output).split())
+    assert "--rulebase is an option of the fuzzy controller" in flat, flat

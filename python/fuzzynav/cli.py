@@ -140,17 +140,20 @@ DEFAULT_START = (1.0, 4.0)
 
 @app.command(name="run")
 def run_command(
-    controller: Annotated[str, typer.Option(help="Controller: fuzzy (the Bug baselines follow).")] = "fuzzy",
+    controller: Annotated[
+        str, typer.Option(help="Controller: fuzzy, bug1, bug2-left or bug2-right.")
+    ] = "fuzzy",
     seed: Annotated[
         int, typer.Option(help="Seed of the run: noise, bias and readings all come from it.")
     ] = 0,
     rulebase: Annotated[
-        str, typer.Option(help="Shipped rulebase (paper, paper-r1-pa-low, ...) or an FLL file path.")
-    ] = "paper",
+        str | None,
+        typer.Option(help="fuzzy: a shipped rulebase (paper, paper-r1-pa-low, ...) or an FLL path [paper]."),
+    ] = None,
     time_limit_s: Annotated[float, typer.Option(help="Simulated seconds before the run fails.")] = 1500.0,
     localize: Annotated[
-        bool, typer.Option(help="Let LO correct the belief (--no-localize: odometry only).")
-    ] = True,
+        bool | None, typer.Option(help="fuzzy: let LO correct the belief (--no-localize: odometry) [on].")
+    ] = None,
     plot: Annotated[Path | None, typer.Option(help="Write a PNG of the run here.")] = None,
 ) -> None:
     """Drive the robot from (1, 4) to (9, 7) across the demo room and print a summary.
@@ -158,22 +161,28 @@ def run_command(
     The room has known boxes and a pillar (in the robot's map) and one unknown box on the way.
     Each 0.25 s cycle the fuzzy controller computes PA, SI, SD, DS and TL, evaluates the rule
     file and runs one behavior: PT (path tracking), OA (VFH), RP (NF1 replanning) or LO
-    (localization). The plot shows known obstacles filled, unknown hatched, the true path
-    coloured by behavior, the believed path dashed and every plan's subgoals.
+    (localization). The Bug baselines ignore the map: they head for the goal and follow
+    obstacle boundaries (bug2-left turns left at a hit, bug2-right right). The plot shows known
+    obstacles filled, unknown hatched, the true path coloured by behavior or Bug state, the
+    believed path dashed and every plan's subgoals.
     """
     from fuzzynav.run import run
     from fuzzynav.scenario import Scenario
 
     if plot is not None and plot.suffix.lower() != ".png":
         raise typer.BadParameter(f"{plot}: the plot is a PNG, name it *.png", param_hint="--plot")
+    fuzzy_only = {k: v for k, v in (("rulebase", rulebase), ("localize", localize)) if v is not None}
+    if controller != "fuzzy" and fuzzy_only:
+        raise typer.BadParameter(
+            f"--{next(iter(fuzzy_only))} is an option of the fuzzy controller", param_hint="--controller"
+        )
     try:
         scenario = Scenario(demo_world(), DEFAULT_START, DEFAULT_GOAL)
-        result = run(
-            scenario, controller, seed, rulebase=rulebase, time_limit_s=time_limit_s, localize=localize
-        )
+        result = run(scenario, controller, seed, time_limit_s=time_limit_s, **fuzzy_only)
     except FuzzyNavError as error:
         fail(error)
-    table = Table(title=f"{controller} on the demo room, seed {seed}, rulebase {rulebase}")
+    what = f", rulebase {rulebase or 'paper'}" if controller == "fuzzy" else ""
+    table = Table(title=f"{controller} on the demo room, seed {seed}{what}")
     table.add_column("metric")
     table.add_column("value", justify="right")
     rows = [
