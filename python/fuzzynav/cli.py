@@ -2,7 +2,7 @@
 
 import math
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
@@ -171,7 +171,9 @@ def run_command(
 
     if plot is not None and plot.suffix.lower() != ".png":
         raise typer.BadParameter(f"{plot}: the plot is a PNG, name it *.png", param_hint="--plot")
-    fuzzy_only = {k: v for k, v in (("rulebase", rulebase), ("localize", localize)) if v is not None}
+    fuzzy_only: dict[str, Any] = {
+        k: v for k, v in (("rulebase", rulebase), ("localize", localize)) if v is not None
+    }
     if controller != "fuzzy" and fuzzy_only:
         raise typer.BadParameter(
             f"--{next(iter(fuzzy_only))} is an option of the fuzzy controller", param_hint="--controller"
