@@ -109,7 +109,7 @@ class BugParams:
     return_tolerance_m: float = 0.35
     leave_tolerance_m: float = 0.25
     leave_slack_m: float = 1.0
-    leave_clearance_m: float = 0.25
+    leave_clearance_m: float = 0.15
     mline_tolerance_m: float = 0.1
     leave_margin_m: float = 0.1
     gap_margin_m: float = 0.05
