@@ -8,6 +8,7 @@ from bug_worlds import box_by_the_wall, closed_room, separated_boxes, spiral, u_
 from fuzzynav import ConfigError, Nomad200, run
 from fuzzynav.bug import BugParams
 from fuzzynav.run_result import BEHAVIORS
+from hand_made_worlds import room
 
 BUGS = ("bug1", "bug2-left", "bug2-right")
 EXACT_MOTION = {"translation_noise": 0.0, "rotation_noise": 0.0, "rotation_noise_per_m_rad": 0.0, "bias": 0.0}
@@ -116,6 +117,23 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
     assert reached >= floor, f"{controller}: {reached}/20 reached the goal with the default noise; {failed}"
+    assert sum(r.collisions for r in results) == 0
+
+
+@pytest.mark.parametrize(
+    ("controller", "floor", "verdicts"), [("bug1", 17, 1), ("bug2-left", 19, 0), ("bug2-right", 18, 0)]
+)
+def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
+    controller: str, floor: int, verdicts: int
+) -> None:
+    # The fuzzy tests' rooms (overlapping boxes, boxes near walls, gaps near the closing width):
+    # the goal is reachable in every one, so each "unreachable" is a false verdict. Bug2 used to
+    # give three (a neighbouring box within the old leave clearance; two loops without H).
+    results = [run(room(seed), controller, seed) for seed in range(20)]
+    reached = sum(r.success for r in results)
+    failed = [(r.seed, r.reason) for r in results if not r.success]
+    assert reached >= floor, f"{controller}: {reached}/20 rooms reached with the default noise; {failed}"
+    assert sum(r.reason == "unreachable" for r in results) <= verdicts, failed
     assert sum(r.collisions for r in results) == 0
 
 

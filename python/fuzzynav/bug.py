@@ -21,8 +21,10 @@ published definitions:
       ``mline_tolerance_m`` or crossed since the last cycle) with d(Q, goal) < d(H, goal) -
       ``leave_margin_m`` *from which the goal direction is free* (no return in the body-wide
       strip toward the goal within ``leave_clearance_m`` beyond the standoff). Crossing the
-      M-line elsewhere does nothing. Back at H: the goal is unreachable.
-``GO_TO_LEAVE_POINT`` (Bug1 only)
+      M-line elsewhere does nothing. Back at H: the goal is unreachable. A loop that closes
+      without passing H (the follower left H's boundary) is treated as Bug1 treats one: go
+      to its point nearest the goal (``GO_TO_LEAVE_POINT``).
+``GO_TO_LEAVE_POINT`` (Bug1, and Bug2 after a loop without H)
     Follow the boundary to L the shorter way, by the recorded boundary lengths: on in the same
     direction if L lies within the first half of the circumference, else the other way round
     (the wall on the other side). At L (odometry within ``leave_tolerance_m``): leave toward
@@ -206,7 +208,7 @@ class BugRun:
             if self.algorithm == "bug1":
                 self._bug1(here, goal_m, goal_bearing, loop_m)
             else:
-                self._bug2(goal_m, goal_bearing, on_mline, loop_m)
+                self._bug2(here, goal_m, goal_bearing, on_mline, loop_m)
         if self.verdict is not None:
             return Command(0.0, 0.0)
         if self.state == MOVE_TO_GOAL:
@@ -291,14 +293,32 @@ class BugRun:
                 else:
                     self._start_boundary(here)
 
-    def _bug2(self, goal_m: float, goal_bearing: float, on_mline: bool, loop_m: float | None) -> None:
-        """Bug2's leave test on the M-line, and its unreachability test at H."""
+    def _bug2(
+        self,
+        here: tuple[float, float],
+        goal_m: float,
+        goal_bearing: float,
+        on_mline: bool,
+        loop_m: float | None,
+    ) -> None:
+        """Bug2's leave test on the M-line, and its unreachability test at H.
+
+        A loop that closes without passing H is no proof: the follower has left H's boundary
+        (it took a gap near the closing width one way and not the other), so Bug2 does what
+        Bug1 does with such a loop: goes to its point nearest the goal and leaves there if the
+        goal direction is free.
+        """
+        if self.state == GO_TO_LEAVE_POINT:
+            self._bug1(here, goal_m, goal_bearing, None)
+            return
         hit_goal_m = math.dist(self.hit_xy, self.goal_xy)
         closer = goal_m < hit_goal_m - self.params.leave_margin_m
         if on_mline and closer and self._goal_direction_free(goal_bearing):
             self.state = MOVE_TO_GOAL
             return
-        if loop_m is not None:
+        if loop_m is not None and loop_m > 0.0:
+            self._bug1(here, goal_m, goal_bearing, loop_m)
+        elif loop_m is not None:
             self.verdict = "unreachable"
 
     # -- sensing -------------------------------------------------------------------------------
