@@ -28,10 +28,12 @@ published definitions:
     Follow the boundary to L the shorter way, by the recorded boundary lengths: on in the same
     direction if L lies within the first half of the circumference, else the other way round
     (the wall on the other side). At L (odometry within ``leave_tolerance_m``): leave toward
-    the goal if its direction is free, else the goal is unreachable (the segment L-goal enters
-    the obstacle). Past L's boundary length plus ``leave_slack_m`` without meeting L (odometry
-    drifted, or the lap took another way): leave if the goal direction is free there, else a
-    new hit there and ``FOLLOW_BOUNDARY`` again.
+    the goal if its direction is free, or blocked only beyond the hit distance with L at least
+    ``leave_margin_m`` nearer the goal than H (the next obstacle, met as the next hit); else
+    the goal is unreachable (the segment L-goal enters the obstacle). Past L's boundary
+    length plus ``leave_slack_m`` without meeting L (odometry drifted, or the lap took another
+    way): leave if the goal direction is free there, else a new hit there and
+    ``FOLLOW_BOUNDARY`` again.
 
 Conventions. The *local direction* is the way the robot turns at a hit point, as in Lumelsky's
 "local direction left": **Bug2(L) turns left, keeping the obstacle on its right hand**
@@ -280,7 +282,13 @@ class BugRun:
                     self.target_boundary_m = circumference - ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
             if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
-                if self._goal_direction_free(goal_bearing):
+                # Blocked only beyond the hit distance at an L nearer than H is the next
+                # obstacle (a neighbour across a gap near the closing width), not this one:
+                # Lumelsky's Bug1 leaves ("can move toward the target") and meets it as the
+                # next hit. Calling that "unreachable" was Bug1's false verdict in room 0.
+                beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
+                nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
+                if self._goal_direction_free(goal_bearing) or (beyond_hit and nearer):
                     self.state = MOVE_TO_GOAL
                 else:
                     self.verdict = "unreachable"
