@@ -275,7 +275,9 @@ class BugRun:
                 ahead_m = self.leave_boundary_m - loop_m
                 self.state = GO_TO_LEAVE_POINT
                 self.boundary_m = 0.0
-                if ahead_m <= circumference / 2.0:
+                # A loop without H is known only the way it was followed (the other way
+                # round may take the gap it skipped): go on round it, never back.
+                if ahead_m <= circumference / 2.0 or loop_m > 0.0:
                     self.target_boundary_m = ahead_m
                 else:
                     self.side = -self.side
