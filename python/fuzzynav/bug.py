@@ -45,7 +45,6 @@ captions). Bug1 uses the left local direction, Lumelsky's default.
 from __future__ import annotations
 
 import math
-from collections import Counter
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -53,7 +52,7 @@ import numpy as np
 
 from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
 from fuzzynav.behaviors import Command, wrap_angle
-from fuzzynav.run_result import BEHAVIORS, RunResult, Trace
+from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
 from fuzzynav.wall_following import WallFollowingParams, follow, free_distance, wall_estimate
 
@@ -415,11 +414,8 @@ def run_bug(
     algorithm, direction = BUG_CONTROLLERS[controller]
     sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=robot, **(motion or {}))
     bug = BugRun(algorithm, direction, sim, scenario.goal_xy, p)
-    rows: list[tuple[float, ...]] = []
-    chosen: list[int] = []
-    counts: Counter[str] = Counter()
+    recorder = RunRecorder(sim)
     gx, gy = scenario.goal_xy
-    nan5 = (math.nan,) * 5
     reason = "timeout"
     while True:
         tx, ty, _ = sim.truth
@@ -434,32 +430,5 @@ def run_bug(
             break
         state = bug.state
         sim.step(command.v_mps, command.omega_radps, command.dt_s or p.cycle_s)
-        counts[state] += 1
-        chosen.append(BEHAVIORS.index(state))
-        rows.append((sim.clock_s, *sim.truth, *sim.believed, *nan5, *bug.target_xy))
-
-    table = np.array(rows, dtype=np.float64).reshape(-1, 14)
-    trace = Trace(
-        time_s=table[:, 0].copy(),
-        true_pose=table[:, 1:4].copy(),
-        believed_pose=table[:, 4:7].copy(),
-        behavior=np.array(chosen, dtype=np.int8),
-        inputs=table[:, 7:12].copy(),
-        subgoal_xy=table[:, 12:14].copy(),
-    )
-    tx, ty, _ = sim.truth
-    bx, by, _ = sim.believed
-    return RunResult(
-        controller=controller,
-        seed=seed,
-        success=reason == "goal",
-        reason=reason,
-        time_s=sim.clock_s,
-        path_length_m=sim.path_length_m,
-        collisions=sim.collisions,
-        final_error_m=math.hypot(tx - bx, ty - by),
-        goal_distance_m=math.hypot(tx - gx, ty - gy),
-        behavior_counts=dict(counts),
-        plans_xy=(),
-        trace=trace,
-    )
+        recorder.record(state, bug.target_xy)
+    return recorder.result(controller, seed, reason, scenario.goal_xy)

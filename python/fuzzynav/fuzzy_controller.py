@@ -19,7 +19,6 @@ than lets the robot stop short of what the sensors see along its heading.
 from __future__ import annotations
 
 import math
-from collections import Counter
 from dataclasses import dataclass, field, fields
 from os import PathLike
 from typing import Any
@@ -37,7 +36,7 @@ from fuzzynav.behaviors import (
     Replanning,
 )
 from fuzzynav.fuzzy import load_rulebase
-from fuzzynav.run_result import BEHAVIORS, RunResult, Trace
+from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
 
 __all__ = ["FuzzyParams", "run_fuzzy"]
@@ -116,10 +115,7 @@ def run_fuzzy(
     if unknown:
         raise ConfigError(f"rulebase = {str(p.rulebase)!r}: no behavior named {', '.join(unknown)}")
 
-    rows: list[tuple[float, ...]] = []
-    chosen: list[int] = []
-    counts: Counter[str] = Counter()
-    index = {name: BEHAVIORS.index(name) for name in terms}
+    recorder = RunRecorder(sim)
     gx, gy = scenario.goal_xy
     reason = "timeout"
     while True:
@@ -164,35 +160,8 @@ def run_fuzzy(
         sim.step(command.v_mps, command.omega_radps, command.dt_s or nav_p.cycle_s)
         if name == "LO":
             Localization.finish(nav)
-        counts[name] += 1
-        chosen.append(index[name])
-        rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs.values, *subgoal))
-
-    table = np.array(rows, dtype=np.float64).reshape(-1, 14)
-    trace = Trace(
-        time_s=table[:, 0].copy(),
-        true_pose=table[:, 1:4].copy(),
-        believed_pose=table[:, 4:7].copy(),
-        behavior=np.array(chosen, dtype=np.int8),
-        inputs=table[:, 7:12].copy(),
-        subgoal_xy=table[:, 12:14].copy(),
-    )
-    tx, ty, _ = sim.truth
-    bx, by, _ = sim.believed
-    return RunResult(
-        controller="fuzzy",
-        seed=seed,
-        success=reason == "goal",
-        reason=reason,
-        time_s=sim.clock_s,
-        path_length_m=sim.path_length_m,
-        collisions=sim.collisions,
-        final_error_m=math.hypot(tx - bx, ty - by),
-        goal_distance_m=math.hypot(tx - scenario.goal_xy[0], ty - scenario.goal_xy[1]),
-        behavior_counts=dict(counts),
-        plans_xy=tuple(nav.plans_xy),
-        trace=trace,
-    )
+        recorder.record(name, subgoal, inputs.values)
+    return recorder.result("fuzzy", seed, reason, scenario.goal_xy, tuple(nav.plans_xy))
 
 
 def _localizer(scenario: Scenario, robot: Nomad200) -> Localizer:

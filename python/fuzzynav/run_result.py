@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BEHAVIORS", "RunResult", "Trace"]
+if TYPE_CHECKING:
+    from fuzzynav._fuzzynav import Simulator
+
+__all__ = ["BEHAVIORS", "RunRecorder", "RunResult", "Trace"]
 
 #: Behavior names, indexed by ``Trace.behavior``: the fuzzy controller's four (the rule files'
 #: output order), then the Bug baselines' states (``fuzzynav.bug``; GO_TO_LEAVE_POINT is Bug1's
@@ -70,3 +76,66 @@ class RunResult:
     behavior_counts: dict[str, int]
     plans_xy: tuple[NDArray[np.float64], ...]
     trace: Trace
+
+
+#: Trace columns per cycle: clock, true pose (3), believed pose (3), inputs (5), subgoal (2).
+_COLUMNS = 14
+_NO_INPUTS = (math.nan,) * 5
+
+
+@dataclass(eq=False)
+class RunRecorder:
+    """What every controller's loop records: one trace row per cycle, then the ``RunResult``."""
+
+    sim: Simulator
+    rows: list[tuple[float, ...]] = field(default_factory=list)
+    chosen: list[int] = field(default_factory=list)
+    counts: Counter[str] = field(default_factory=Counter)
+
+    def record(
+        self,
+        behavior: str,
+        subgoal_xy: tuple[float, float],
+        inputs: tuple[float, float, float, float, float] = _NO_INPUTS,
+    ) -> None:
+        """One row after the cycle's step: ``behavior`` ran toward ``subgoal_xy``."""
+        sim = self.sim
+        self.counts[behavior] += 1
+        self.chosen.append(BEHAVIORS.index(behavior))
+        self.rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs, *subgoal_xy))
+
+    def result(
+        self,
+        controller: str,
+        seed: int,
+        reason: str,
+        goal_xy: tuple[float, float],
+        plans_xy: tuple[NDArray[np.float64], ...] = (),
+    ) -> RunResult:
+        """The run's outcome, ended for ``reason``, with the recorded trace."""
+        sim = self.sim
+        table = np.array(self.rows, dtype=np.float64).reshape(-1, _COLUMNS)
+        trace = Trace(
+            time_s=table[:, 0].copy(),
+            true_pose=table[:, 1:4].copy(),
+            believed_pose=table[:, 4:7].copy(),
+            behavior=np.array(self.chosen, dtype=np.int8),
+            inputs=table[:, 7:12].copy(),
+            subgoal_xy=table[:, 12:14].copy(),
+        )
+        tx, ty, _ = sim.truth
+        bx, by, _ = sim.believed
+        return RunResult(
+            controller=controller,
+            seed=seed,
+            success=reason == "goal",
+            reason=reason,
+            time_s=sim.clock_s,
+            path_length_m=sim.path_length_m,
+            collisions=sim.collisions,
+            final_error_m=math.hypot(tx - bx, ty - by),
+            goal_distance_m=math.hypot(tx - goal_xy[0], ty - goal_xy[1]),
+            behavior_counts=dict(self.counts),
+            plans_xy=plans_xy,
+            trace=trace,
+        )
