@@ -45,13 +45,14 @@ captions). Bug1 uses the left local direction, Lumelsky's default.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
 from fuzzynav.behaviors import Command, wrap_angle
+from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
 from fuzzynav.wall_following import WallFollowingParams, follow, free_distance, wall_estimate
@@ -128,13 +129,7 @@ def bug_params(**params: Any) -> BugParams:
     Raises:
         ConfigError: an unknown keyword.
     """
-    own = {f.name for f in fields(BugParams)} - {"wall"}
-    wall = {f.name for f in fields(WallFollowingParams)}
-    bad = sorted(set(params) - own - wall)
-    if bad:
-        raise ConfigError(f"{bad[0]} = {params[bad[0]]!r}: not a parameter of the Bug controllers")
-    follower = WallFollowingParams(**{k: v for k, v in params.items() if k in wall})
-    return BugParams(**{k: v for k, v in params.items() if k in own}, wall=follower)
+    return flat_params(BugParams, "wall", WallFollowingParams, "the Bug controllers", params)
 
 
 @dataclass(eq=False)

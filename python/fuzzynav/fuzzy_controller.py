@@ -19,7 +19,7 @@ than lets the robot stop short of what the sensors see along its heading.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from os import PathLike
 from typing import Any
 
@@ -35,6 +35,7 @@ from fuzzynav.behaviors import (
     PathTracking,
     Replanning,
 )
+from fuzzynav.flat_params import flat_params
 from fuzzynav.fuzzy import load_rulebase
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
@@ -175,10 +176,4 @@ def fuzzy_params(**params: Any) -> FuzzyParams:
     Raises:
         ConfigError: an unknown keyword.
     """
-    own = {f.name for f in fields(FuzzyParams)} - {"navigation"}
-    nav = {f.name for f in fields(NavigationParams)}
-    bad = sorted(set(params) - own - nav)
-    if bad:
-        raise ConfigError(f"{bad[0]} = {params[bad[0]]!r}: not a parameter of the fuzzy controller")
-    navigation = NavigationParams(**{k: v for k, v in params.items() if k in nav})
-    return FuzzyParams(**{k: v for k, v in params.items() if k in own}, navigation=navigation)
+    return flat_params(FuzzyParams, "navigation", NavigationParams, "the fuzzy controller", params)
