@@ -15,7 +15,6 @@ no global figure state is created or leaked, and the file is written atomically.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -29,10 +28,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon, Rectangle
 
 from fuzzynav._fuzzynav import ConfigError
+from fuzzynav.atomic_write import write_atomically
 from fuzzynav.run_result import BEHAVIORS, RunResult
 from fuzzynav.scenario import Scenario
+from fuzzynav.tables import CONTROLLER_LABELS, PAPER_TIME_S, Summary
 
-__all__ = ["BEHAVIOR_COLORS", "plot_run", "plot_runs"]
+__all__ = ["BEHAVIOR_COLORS", "CONTROLLER_COLORS", "plot_mean_times", "plot_run", "plot_runs"]
 
 #: The colour of each behavior's stretch of the true path, the same in every figure.
 BEHAVIOR_COLORS: Mapping[str, str] = {
@@ -277,14 +278,60 @@ def _draw_panel(ax: Axes, scenario: Scenario, result: RunResult, title: str | No
 
 
 def _save_atomically(fig: Figure, path: Path) -> None:
-    """Renders ``fig`` to a temp file beside ``path``, then renames it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=_DPI)
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Renders ``fig`` as a PNG to ``path``, atomically."""
+    write_atomically(path, lambda f: fig.savefig(f, format="png", dpi=_DPI))
+
+
+#: The experiment's controllers' colours in the bar chart of Table I.
+CONTROLLER_COLORS: Mapping[str, str] = {
+    "fuzzy": "#2ca02c",
+    "bug1": "#7f7f7f",
+    "bug2-left": "#1f77b4",
+    "bug2-right": "#ff7f0e",
+}
+
+
+def plot_mean_times(summary: Summary, path: str | os.PathLike[str]) -> Path:
+    """Table I as a bar chart, with its intervals and the paper's figures.
+
+    Per ratio, a bar per controller (mean time to goal over the successes) with its 95 %
+    bootstrap interval, and the paper's figure as a black tick.
+
+    Raises:
+        ConfigError: ``path`` does not end in ``.png``.
+    """
+    out = _png_path(path)
+    ratios, controllers = summary.ratios_percent, summary.controllers
+    fig = Figure(figsize=(1.6 + 1.5 * len(ratios), 4.2), dpi=_DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    width = 0.8 / len(controllers)
+    for k, controller in enumerate(controllers):
+        xs = np.arange(len(ratios)) + (k - (len(controllers) - 1) / 2) * width
+        cells = [summary.cell(controller, r) for r in ratios]
+        means = np.array([c.mean_time_s for c in cells])
+        lo = np.array([c.time_ci_s[0] for c in cells])
+        hi = np.array([c.time_ci_s[1] for c in cells])
+        err = np.vstack([np.nan_to_num(means - lo), np.nan_to_num(hi - means)])
+        ax.bar(
+            xs,
+            np.nan_to_num(means),
+            width,
+            yerr=err,
+            capsize=3,
+            color=CONTROLLER_COLORS.get(controller, "#bbbbbb"),
+            label=CONTROLLER_LABELS.get(controller, controller),
+        )
+        paper = [PAPER_TIME_S.get(controller, {}).get(r) for r in ratios]
+        px = [x for x, v in zip(xs, paper, strict=True) if v is not None]
+        py = [v for v in paper if v is not None]
+        if py:
+            ax.scatter(px, py, marker="_", s=300, color="black", zorder=3)
+    ax.scatter([], [], marker="_", s=300, color="black", label="paper")
+    ax.set_xticks(np.arange(len(ratios)), [f"{r} %" for r in ratios])
+    ax.set_xlabel("unknown / known obstacles")
+    ax.set_ylabel("mean time to goal, successful runs (s)")
+    ax.set_title("Table I with 95 % bootstrap intervals")
+    ax.legend(fontsize=8, frameon=False, loc="upper left")
+    _save_atomically(fig, out)
+    return out
