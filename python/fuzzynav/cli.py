@@ -18,7 +18,8 @@ app = typer.Typer(
         "reading of its 16 sonars, 16 infrared sensors and 20 bumper switches. `fuzzynav plan` "
         "plans a path with NF1 in the same room or on a ROS map file and prints its subgoals. "
         "`fuzzynav run` drives the robot across the room with the paper's fuzzy controller and "
-        "can plot the run (`--plot run.png`)."
+        "can plot the run (`--plot run.png`). `fuzzynav reproduce` runs the paper's experiment: "
+        "Tables I and II and Figure 2."
     ),
     no_args_is_help=True,
     add_completion=False,
@@ -210,3 +211,106 @@ def run_command(
         except FuzzyNavError as error:
             fail(error)
         console.print(f"plot written to {written}")
+
+
+#: ``--quick``: the same tables from this many worlds (about a minute on two cores).
+QUICK_ENVS = 10
+
+
+def _csv_list(text: str | None, name: str) -> tuple[str, ...] | None:
+    if text is None:
+        return None
+    items = tuple(s.strip() for s in text.split(",") if s.strip())
+    if not items:
+        raise typer.BadParameter(f"{text!r}: expected a comma-separated list", param_hint=name)
+    return items
+
+
+def _ratios(text: str | None) -> tuple[int, ...] | None:
+    items = _csv_list(text, "--ratios")
+    if items is None:
+        return None
+    try:
+        return tuple(int(s) for s in items)
+    except ValueError:
+        raise typer.BadParameter(
+            f"{text!r}: expected whole percents such as 0,60,100,140", param_hint="--ratios"
+        ) from None
+
+
+@app.command()
+def reproduce(
+    envs: Annotated[int | None, typer.Option(help="Worlds to generate [200; 10 with --quick].")] = None,
+    ratios: Annotated[
+        str | None, typer.Option(help="Unknown per known obstacles, percent, comma-separated [0,60,100,140].")
+    ] = None,
+    controllers: Annotated[
+        str | None, typer.Option(help="Comma-separated [fuzzy,bug1,bug2-left,bug2-right].")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(help="Local worker processes [all cores].")] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Send the runs to a Dask scheduler (tcp://host:8786) instead.")
+    ] = None,
+    db: Annotated[
+        Path | None, typer.Option(help="SQLite file the runs are committed to [results.sqlite].")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Directory for runs.csv, tables.md and figures [results].")
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="The sweep's seed: world i has seed S x 1,000,000 + i [0].")
+    ] = None,
+    config: Annotated[
+        Path | None, typer.Option(help="A TOML file of these settings and of generator/run parameters.")
+    ] = None,
+    quick: Annotated[bool, typer.Option(help="The same tables from 10 worlds: about a minute.")] = False,
+    progress: Annotated[bool, typer.Option(help="Show the progress bar.")] = True,
+) -> None:
+    """Reproduce the paper's experiment: Tables I and II and Figure 2.
+
+    Generates the worlds (known walls and boxes, plus unknown boxes at each ratio), runs every
+    controller on every world at every ratio in parallel, commits each finished run to the SQLite
+    file at once and skips what it already holds, so an interrupted sweep resumes where it
+    stopped. Then it prints Table I (mean time to goal over successful runs, 95 % bootstrap
+    intervals, the paper's figures beside) and Table II (failure rates), and writes runs.csv,
+    tables.md, sweep.json, figure2.png and table1.png into --out. Settings come from --config,
+    then these options.
+    """
+    from fuzzynav.experiment_config import ExperimentConfig, load_config
+    from fuzzynav.reproduce import reproduce as run_reproduction
+    from fuzzynav.tables import fidelity, rich_tables
+
+    console = Console()
+    try:
+        base = load_config(config) if config is not None else ExperimentConfig()
+        if quick and envs is None:
+            envs = QUICK_ENVS
+        settings = base.replace(
+            envs=envs,
+            ratios_percent=_ratios(ratios),
+            controllers=_csv_list(controllers, "--controllers"),
+            workers=workers,
+            scheduler=scheduler,
+            db=db,
+            out=out,
+            seed=seed,
+        )
+        n = settings.envs * len(settings.ratios_percent) * len(settings.controllers)
+        console.print(
+            f"{n:,} runs: {settings.envs} worlds x {len(settings.ratios_percent)} ratios x "
+            f"{len(settings.controllers)} controllers; results in {settings.db}"
+        )
+        done = run_reproduction(settings, console=console if progress else None)
+    except FuzzyNavError as error:
+        fail(error)
+    for table in rich_tables(done.summary):
+        console.print(table)
+    for line in fidelity(done.summary):
+        console.print(f"- {line}")
+    o = done.outcome
+    rate = f", {o.ran / o.wall_s:.1f} runs/s" if o.ran else ""
+    console.print(
+        f"{o.ran:,} runs now and {o.skipped:,} already in {settings.db}, {o.wall_s:.1f} s on "
+        f"{o.workers} workers{rate}"
+    )
+    console.print("wrote " + ", ".join(str(p) for p in done.files))
