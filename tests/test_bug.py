@@ -111,17 +111,24 @@ def test_a_gap_narrower_than_twice_the_standoff_is_closed_both_ways_round(
     assert result.collisions == 0
 
 
-@pytest.mark.parametrize(("controller", "floor"), [("bug1", 17), ("bug2-left", 18), ("bug2-right", 18)])
+#: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
+#: Bug on each family take about 20 s.
+NOISY_WORLDS = 50
+
+
+@pytest.mark.parametrize(("controller", "floor"), [("bug1", 46), ("bug2-left", 50), ("bug2-right", 50)])
 def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: int) -> None:
-    results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(20)]
+    results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(NOISY_WORLDS)]
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
-    assert reached >= floor, f"{controller}: {reached}/20 reached the goal with the default noise; {failed}"
+    assert reached >= floor, (
+        f"{controller}: {reached}/{NOISY_WORLDS} reached the goal (default noise); {failed}"
+    )
     assert sum(r.collisions for r in results) == 0
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 17, 1), ("bug2-left", 19, 0), ("bug2-right", 18, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 45, 2), ("bug2-left", 47, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int
@@ -129,10 +136,10 @@ def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     # The fuzzy tests' rooms (overlapping boxes, boxes near walls, gaps near the closing width):
     # the goal is reachable in every one, so each "unreachable" is a false verdict. Bug2 used to
     # give three (a neighbouring box within the old leave clearance; two loops without H).
-    results = [run(room(seed), controller, seed) for seed in range(20)]
+    results = [run(room(seed), controller, seed) for seed in range(NOISY_WORLDS)]
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
-    assert reached >= floor, f"{controller}: {reached}/20 rooms reached with the default noise; {failed}"
+    assert reached >= floor, f"{controller}: {reached}/{NOISY_WORLDS} rooms reached (default noise); {failed}"
     assert sum(r.reason == "unreachable" for r in results) <= verdicts, failed
     assert sum(r.collisions for r in results) == 0
 
