@@ -48,14 +48,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
 from fuzzynav.behaviors import Command, wrap_angle
 from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
-from fuzzynav.wall_following import WallFollowingParams, follow, free_distance, wall_estimate
+from fuzzynav.wall_following import RingScan, WallFollowingParams, follow, free_distance, wall_estimate
 
 __all__ = ["BUG_CONTROLLERS", "BugParams", "BugRun", "bug_params", "run_bug"]
 
@@ -162,6 +160,12 @@ class BugRun:
     last_mline_m: float = math.nan
     #: The boundary followed since the hit: (x, y, theta, boundary length) every trail spacing.
     trail: list[tuple[float, float, float, float]] = field(default_factory=list)
+    #: The same poses by grid cell of the return tolerance's size, for the loop-closure test.
+    _trail_cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = field(
+        default_factory=dict, init=False, repr=False
+    )
+    #: This cycle's scan as points in the robot frame (``cycle`` sets it before anything reads it).
+    _ring: RingScan = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         x, y, _ = self.sim.believed
@@ -185,6 +189,7 @@ class BugRun:
     def cycle(self) -> Command:
         """One control cycle: the state's transitions, then its command."""
         x, y, theta = self.sim.believed
+        self._ring = RingScan.of(self.sim.scan, self.robot)
         here = (x, y)
         step_m = math.dist(here, self.last_xy)
         self.last_xy = here
@@ -225,6 +230,7 @@ class BugRun:
         self.leave_goal_m = math.dist(here, self.goal_xy)
         self.leave_boundary_m = 0.0
         self.trail = []
+        self._trail_cells = {}
 
     def _closed_loop(self, here: tuple[float, float], theta: float, near_hit: float) -> float | None:
         """Where the boundary loop closed (its start's boundary length), or ``None`` while open.
@@ -240,15 +246,30 @@ class BugRun:
         if self.left_hit and near_hit <= p.return_tolerance_m:
             return 0.0
         if not self.trail or self.boundary_m - self.trail[-1][3] >= p.trail_spacing_m:
-            self.trail.append((here[0], here[1], theta, self.boundary_m))
-        older = [t for t in self.trail if t[3] <= self.boundary_m - p.loop_min_m]
-        if not older:
-            return None
-        trail = np.array(older)
-        near = np.hypot(trail[:, 0] - here[0], trail[:, 1] - here[1]) <= p.return_tolerance_m
-        turned = np.abs((trail[:, 2] - theta + math.pi) % math.tau - math.pi)
-        closing = np.flatnonzero(near & (turned <= p.loop_heading_rad))
-        return float(trail[closing[0], 3]) if closing.size else None
+            pose = (here[0], here[1], theta, self.boundary_m)
+            self.trail.append(pose)
+            self._trail_cells.setdefault(self._trail_cell(here), []).append(pose)
+        # Only trail poses within the tolerance can close the loop: they lie in the 3 x 3 cells
+        # (of the tolerance's size) around this one. The earliest along the boundary closes it.
+        cx, cy = self._trail_cell(here)
+        latest_m = self.boundary_m - p.loop_min_m
+        closing = math.inf
+        for i in (cx - 1, cx, cx + 1):
+            for j in (cy - 1, cy, cy + 1):
+                for x, y, heading, at_m in self._trail_cells.get((i, j), ()):
+                    if (
+                        at_m <= latest_m
+                        and at_m < closing
+                        and math.hypot(x - here[0], y - here[1]) <= p.return_tolerance_m
+                        and abs((heading - theta + math.pi) % math.tau - math.pi) <= p.loop_heading_rad
+                    ):
+                        closing = at_m
+        return closing if closing < math.inf else None
+
+    def _trail_cell(self, xy: tuple[float, float]) -> tuple[int, int]:
+        """The trail grid cell of ``xy`` (cells as wide as the return tolerance)."""
+        size = self.params.return_tolerance_m
+        return (math.floor(xy[0] / size), math.floor(xy[1] / size))
 
     def _bug1(
         self, here: tuple[float, float], goal_m: float, goal_bearing: float, loop_m: float | None
@@ -330,7 +351,7 @@ class BugRun:
     def _strip_m(self, bearing_rad: float) -> float:
         """The free distance along ``bearing_rad`` in a strip as wide as the body plus margins."""
         half = self.robot.body_radius_m + self.params.body_margin_m
-        return free_distance(self.sim.scan, self.robot, bearing_rad, half)
+        return free_distance(self._ring.returns, bearing_rad, half)
 
     def _hit_m(self) -> float:
         """The hit distance from the centre: the body radius plus the standoff."""
@@ -381,9 +402,9 @@ class BugRun:
         body = self.robot.body_radius_m + p.body_margin_m
         wide = distance - p.gap_margin_m
         left, right = (body, wide) if self.side > 0 else (wide, body)
-        ahead = free_distance(self.sim.scan, self.robot, 0.0, right, left)
+        ahead = free_distance(self._ring.returns, 0.0, right, left)
         front_blocked = ahead < self.robot.body_radius_m + 0.5 * p.standoff_m
-        wall = wall_estimate(np.asarray(self.sim.scan.ir_m, dtype=np.float64), self.side, self.robot)
+        wall = wall_estimate(self._ring.ir, self.side)
         return follow(wall, self.side, distance, front_blocked, p.wall)
 
 

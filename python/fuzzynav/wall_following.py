@@ -24,16 +24,24 @@ toward) the wall proportional to the distance error. Corners need no special cas
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cache
 from typing import NamedTuple
-
-import numpy as np
-from numpy.typing import NDArray
 
 from fuzzynav._fuzzynav import Nomad200, Scan
 from fuzzynav.behaviors import Command, wrap_angle
 
-__all__ = ["WallEstimate", "WallFollowingParams", "follow", "free_distance", "ring_points", "wall_estimate"]
+__all__ = [
+    "RingPoint",
+    "RingScan",
+    "WallEstimate",
+    "WallFollowingParams",
+    "follow",
+    "free_distance",
+    "ring_points",
+    "wall_estimate",
+]
 
 
 @dataclass(frozen=True)
@@ -68,68 +76,117 @@ class WallEstimate(NamedTuple):
     normal_rad: float
 
 
+#: A sensor's return in the robot frame: (bearing, x, y).
+RingPoint = tuple[float, float, float]
+
+
+@cache
+def _ring_bearings(n: int) -> tuple[tuple[float, float, float], ...]:
+    """(bearing in (-pi, pi], cos, sin) of each of ``n`` sensors at 2*pi*i/n."""
+    out = []
+    for i in range(n):
+        b = i * (math.tau / n)
+        if b > math.pi:
+            b -= math.tau
+        out.append((b, math.cos(b), math.sin(b)))
+    return tuple(out)
+
+
 def ring_points(
-    ranges_m: NDArray[np.float64], max_range_m: float, ring_radius_m: float
-) -> NDArray[np.float64]:
-    """(n, 3) bearing, x, y of each sensor's return in the robot frame; NaN rows where none."""
-    n = ranges_m.shape[0]
-    bearing = np.arange(n) * (math.tau / n)
-    bearing = np.where(bearing > math.pi, bearing - math.tau, bearing)
-    r = np.where(ranges_m < max_range_m - 1e-9, ranges_m + ring_radius_m, np.nan)
-    return np.column_stack([bearing, r * np.cos(bearing), r * np.sin(bearing)])
+    ranges_m: Sequence[float], max_range_m: float, ring_radius_m: float
+) -> list[RingPoint | None]:
+    """Each sensor's return as (bearing, x, y) in the robot frame; ``None`` where it sees nothing.
+
+    Plain Python on purpose: for the ring's 16 readings a list is several times faster than
+    numpy, and the Bugs call this every control cycle (see ``benches/bench_bug_cycle.py``).
+    """
+    limit = max_range_m - 1e-9
+    points: list[RingPoint | None] = []
+    for (b, c, s), range_m in zip(_ring_bearings(len(ranges_m)), ranges_m, strict=True):
+        if range_m < limit:
+            r = range_m + ring_radius_m
+            points.append((b, r * c, r * s))
+        else:
+            points.append(None)
+    return points
 
 
-def wall_estimate(ir_m: NDArray[np.float64], side: int, robot: Nomad200) -> WallEstimate | None:
-    """The wall on ``side`` (+1 left, -1 right) from the infrared ring; ``None`` when none is seen."""
-    points = ring_points(ir_m, robot.ir_max_range_m, robot.sensor_ring_radius_m)
-    n = points.shape[0]
-    bearing = points[:, 0]
+@dataclass(frozen=True)
+class RingScan:
+    """One scan's returns in the robot frame, computed once per control cycle.
+
+    ``ir`` holds the infrared ring sensor by sensor (``None`` where it sees nothing), for the
+    wall estimate; ``returns`` the (x, y) of every infrared and sonar return, sonar at its axis
+    bearing (a reading clamped at the sonar's minimum counts there), for ``free_distance``.
+    """
+
+    ir: list[RingPoint | None]
+    returns: list[tuple[float, float]]
+
+    @classmethod
+    def of(cls, scan: Scan, robot: Nomad200) -> RingScan:
+        """The returns of ``scan`` as ``robot``'s ring sees them."""
+        ring = robot.sensor_ring_radius_m
+        ir = ring_points(scan.ir_m.tolist(), robot.ir_max_range_m, ring)
+        sonar = ring_points(scan.sonar_m.tolist(), robot.sonar_max_range_m, ring)
+        returns = [(p[1], p[2]) for p in ir + sonar if p is not None]
+        return cls(ir, returns)
+
+
+def wall_estimate(ir: Sequence[RingPoint | None], side: int) -> WallEstimate | None:
+    """The wall on ``side`` (+1 left, -1 right) from the infrared points; ``None`` when none is seen."""
+    n = len(ir)
     # The following half of the ring plus the front sensors (up to 22.5 deg on the other side).
     # The three rearmost sensors are left out: behind the robot they see the wall it turned
     # away from at a closed gap, never the wall it is to follow.
-    usable = (side * np.sin(bearing) > -0.39) & (np.abs(bearing) < 0.76 * math.pi) & ~np.isnan(points[:, 1])
-    if not usable.any():
+    dist: list[float] = []
+    for p in ir:
+        if p is not None and side * math.sin(p[0]) > -0.39 and abs(p[0]) < 0.76 * math.pi:
+            dist.append(math.hypot(p[1], p[2]))
+        else:
+            dist.append(math.inf)
+    k = min(range(n), key=dist.__getitem__)
+    if dist[k] == math.inf:
         return None
-    dist = np.where(usable, np.hypot(points[:, 1], points[:, 2]), np.inf)
-    k = int(np.argmin(dist))
-    p0 = points[k, 1:]
-    neighbours = [j % n for j in (k - 1, k + 1) if usable[j % n]]
+    p0 = ir[k]
+    assert p0 is not None
+    neighbours = [j % n for j in (k - 1, k + 1) if dist[j % n] < math.inf]
     if not neighbours:
-        return WallEstimate(float(dist[k]), float(bearing[k]))
-    j = min(neighbours, key=lambda i: dist[i])
-    p1 = points[j, 1:]
-    d = p1 - p0
-    length = math.hypot(d[0], d[1])
+        return WallEstimate(dist[k], p0[0])
+    j = min(neighbours, key=dist.__getitem__)
+    p1 = ir[j]
+    assert p1 is not None
+    dx, dy = p1[1] - p0[1], p1[2] - p0[2]
+    length = math.hypot(dx, dy)
     if length < 1e-9:
-        return WallEstimate(float(dist[k]), float(bearing[k]))
+        return WallEstimate(dist[k], p0[0])
     # The foot of the perpendicular from the centre onto the line p0-p1.
-    t = -float(np.dot(p0, d)) / (length * length)
-    foot = p0 + t * d
-    return WallEstimate(math.hypot(foot[0], foot[1]), math.atan2(foot[1], foot[0]))
+    t = -(p0[1] * dx + p0[2] * dy) / (length * length)
+    fx, fy = p0[1] + t * dx, p0[2] + t * dy
+    return WallEstimate(math.hypot(fx, fy), math.atan2(fy, fx))
 
 
 def free_distance(
-    scan: Scan, robot: Nomad200, direction_rad: float, half_width_m: float, left_m: float | None = None
+    returns: Sequence[tuple[float, float]],
+    direction_rad: float,
+    half_width_m: float,
+    left_m: float | None = None,
 ) -> float:
-    """How far from the centre the nearest sensed return lies along ``direction_rad`` (robot frame).
+    """How far from the centre the nearest return lies along ``direction_rad`` (robot frame).
 
-    Only returns within ``half_width_m`` of the line count (a strip as wide as the body plus a
-    margin; ``left_m``, when given, is the strip's extent on the left instead); ``inf`` when the
-    strip is empty. Infrared and sonar returns both count, sonar at
-    its axis bearing (a reading clamped at the sonar's minimum counts there).
+    ``returns`` are (x, y) in the robot frame (``RingScan.returns``). Only returns within
+    ``half_width_m`` of the line count (a strip as wide as the body plus a margin; ``left_m``,
+    when given, is the strip's extent on the left instead); ``inf`` when the strip is empty.
     """
     c, s = math.cos(direction_rad), math.sin(direction_rad)
-    ring = robot.sensor_ring_radius_m
-    nearest = math.inf
     left = half_width_m if left_m is None else left_m
-    for ranges, max_m in ((scan.ir_m, robot.ir_max_range_m), (scan.sonar_m, robot.sonar_max_range_m)):
-        pts = ring_points(np.asarray(ranges, dtype=np.float64), max_m, ring)
-        ok = ~np.isnan(pts[:, 1])
-        along = pts[ok, 1] * c + pts[ok, 2] * s
-        across = -pts[ok, 1] * s + pts[ok, 2] * c
-        ahead = along[(along > 0.0) & (across > -half_width_m) & (across < left)]
-        if ahead.size:
-            nearest = min(nearest, float(ahead.min()))
+    nearest = math.inf
+    for x, y in returns:
+        along = x * c + y * s
+        if 0.0 < along < nearest:
+            across = -x * s + y * c
+            if -half_width_m < across < left:
+                nearest = along
     return nearest
 
 
