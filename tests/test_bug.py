@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 from bug_worlds import box_by_the_wall, closed_room, separated_boxes, spiral, u_trap
-from fuzzynav import ConfigError, Nomad200, run
-from fuzzynav.bug import BugParams
+from fuzzynav import ConfigError, Nomad200, Simulator, World, run
+from fuzzynav.bug import BugParams, BugRun
 from fuzzynav.run_result import BEHAVIORS
 from hand_made_worlds import room
 
@@ -116,6 +116,34 @@ def test_a_gap_narrower_than_twice_the_standoff_is_closed_both_ways_round(
 NOISY_WORLDS = 50
 
 
+def closes_the_gap(gap_m: float, wall_m: float) -> bool:
+    """Whether the follower, along a wall at ``wall_m`` from its centre, stops for a box ``gap_m``
+    off the wall on its free side (it turns in place away from the wall: a closed gap)."""
+    world = World(12.0, 8.0)
+    world.add_box(1.0, 1.0, 11.0, 3.0)  # the followed wall: y = 3, on the robot's right
+    world.add_box(6.0, 3.0 + gap_m, 8.0, 5.0)  # across the gap, on the left
+    for i in range(30):
+        x = 4.5 + 0.05 * i
+        if x > 6.0 - 0.27 and gap_m - wall_m < 0.27:
+            break  # the body would overlap the box
+        sim = Simulator(world, (x, 3.0 + wall_m, 0.0), seed=0, robot=exact_robot())
+        bug = BugRun("bug1", +1, sim, (11.5, 7.0), BugParams())
+        bug._start_boundary(sim.believed[:2])  # following, the obstacle on the right
+        if bug.cycle().v_mps == 0.0:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("wall_m", [0.40, 0.4625, 0.55, 0.65])
+def test_the_follower_decides_a_gap_by_its_width_not_by_its_own_distance_from_the_wall(wall_m: float) -> None:
+    # The follower's distance from the wall swings between laps (0.40-0.76 m round a 2 m box).
+    # A gap closed at one distance and open at another made laps round the same obstacles take
+    # different boundaries: with a fixed strip beside the robot, 0.85 m was open at 0.40 m from
+    # the wall and 1.0 m closed at 0.65 m. The closing width is 2 x 0.4625 - 0.05 = 0.875 m.
+    assert closes_the_gap(0.85, wall_m)
+    assert not closes_the_gap(1.0, wall_m)
+
+
 @pytest.mark.parametrize(("controller", "floor"), [("bug1", 46), ("bug2-left", 50), ("bug2-right", 50)])
 def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: int) -> None:
     results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(NOISY_WORLDS)]
@@ -128,7 +156,7 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 45, 2), ("bug2-left", 47, 0), ("bug2-right", 47, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 44, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int

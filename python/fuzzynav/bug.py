@@ -53,7 +53,14 @@ from fuzzynav.behaviors import Command, wrap_angle
 from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
-from fuzzynav.wall_following import RingScan, WallFollowingParams, follow, free_distance, wall_estimate
+from fuzzynav.wall_following import (
+    RingScan,
+    WallFollowingParams,
+    follow,
+    free_distance,
+    front_blocked,
+    wall_estimate,
+)
 
 __all__ = ["BUG_CONTROLLERS", "BugParams", "BugRun", "bug_params", "run_bug"]
 
@@ -396,16 +403,20 @@ class BugRun:
         """The wall follower's command on the current side."""
         p = self.params
         distance = self._hit_m()
-        # Ahead is blocked by a return in the body's strip, widened on the side away from the
-        # wall to the standoff distance: a gap narrower than twice the standoff is closed,
-        # whichever way the robot comes to it (the boundary of the standoff-inflated obstacles).
-        body = self.robot.body_radius_m + p.body_margin_m
-        wide = distance - p.gap_margin_m
-        left, right = (body, wide) if self.side > 0 else (wide, body)
-        ahead = free_distance(self._ring.returns, 0.0, right, left)
-        front_blocked = ahead < self.robot.body_radius_m + 0.5 * p.standoff_m
+        # Ahead is blocked by a return in the body's strip, or on the side away from the wall
+        # nearer the wall line than twice the standoff distance: such a gap is closed whichever
+        # way and at whatever distance the robot comes to it (the boundary of the
+        # standoff-inflated obstacles).
         wall = wall_estimate(self._ring.ir, self.side)
-        return follow(wall, self.side, distance, front_blocked, p.wall)
+        blocked = front_blocked(
+            self._ring.returns,
+            wall,
+            self.side,
+            body_half_m=self.robot.body_radius_m + p.body_margin_m,
+            reach_m=self.robot.body_radius_m + 0.5 * p.standoff_m,
+            closing_m=2.0 * distance - p.gap_margin_m,
+        )
+        return follow(wall, self.side, distance, blocked, p.wall)
 
 
 def run_bug(

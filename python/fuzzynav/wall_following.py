@@ -39,6 +39,7 @@ __all__ = [
     "WallFollowingParams",
     "follow",
     "free_distance",
+    "front_blocked",
     "ring_points",
     "wall_estimate",
 ]
@@ -188,6 +189,46 @@ def free_distance(
             if -half_width_m < across < left:
                 nearest = along
     return nearest
+
+
+def front_blocked(
+    returns: Sequence[tuple[float, float]],
+    wall: WallEstimate | None,
+    side: int,
+    body_half_m: float,
+    reach_m: float,
+    closing_m: float,
+) -> bool:
+    """Whether the follower must turn away from the wall: a return ahead closes the way.
+
+    A return blocks when it lies less than ``reach_m`` ahead of the centre and either in the
+    body's strip (``body_half_m`` each side) or, on the side away from the wall, nearer than
+    ``closing_m`` to the wall line: a gap between the followed wall and another obstacle
+    narrower than ``closing_m`` is closed. The test is on the gap's width, measured from the
+    wall estimate, not on how far the robot happens to be from the wall this cycle: a fixed
+    strip beside the robot closed a 1.0 m gap when the follower had swung out to 0.65 m from
+    the wall and let it through at 0.46 m, so laps round the same obstacles took different
+    boundaries. Without a wall estimate the strip on the free side is ``closing_m`` minus the
+    body's half width... no: minus half of ``closing_m`` (the nominal standoff distance).
+    """
+    # The wall's distance along the robot's lateral axis; the nominal half of the closing width
+    # when the wall is unseen or its normal is more than 60 degrees off abeam (rounding a
+    # corner, the wall behind or ahead: no gap beside the robot to measure).
+    d = closing_m / 2.0
+    if wall is not None:
+        abeam = side * math.sin(wall.normal_rad)
+        if abeam > 0.5:
+            d = wall.distance_m / abeam
+    free_m = closing_m - d
+    for x, y in returns:
+        if not 0.0 < x < reach_m:
+            continue
+        if -body_half_m < y < body_half_m:
+            return True
+        # Beyond the body on the free side, nearer the wall than the closing width.
+        if -side * y > 0.0 and -side * y < free_m:
+            return True
+    return False
 
 
 def follow(
