@@ -111,6 +111,15 @@ def test_a_gap_narrower_than_twice_the_standoff_is_closed_both_ways_round(
     assert result.collisions == 0
 
 
+def test_the_follower_does_not_stall_between_two_corners_across_a_closed_gap() -> None:
+    # Hand-made room 39: a thin box's top corner and the next box's corner 0.85 m apart, the
+    # robot between them about equally far from both; the wall estimate jumped from one to the
+    # other and the follower turned left, right, left... in place to the time limit.
+    result = run(room(39), "bug1", 39, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
 #: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
 #: Bug on each family take about 20 s.
 NOISY_WORLDS = 50

@@ -165,6 +165,10 @@ class BugRun:
     start_xy: tuple[float, float] = (math.nan, math.nan)
     last_xy: tuple[float, float] = (math.nan, math.nan)
     last_mline_m: float = math.nan
+    #: The follower's last turn in place (+1 left, -1 right, 0 while driving) and how often it
+    #: reversed without driving since (see ``_follow``).
+    turn_sign: float = 0.0
+    reversals: int = 0
     #: The boundary followed since the hit: (x, y, theta, boundary length) every trail spacing.
     trail: list[tuple[float, float, float, float]] = field(default_factory=list)
     #: The same poses by grid cell of the return tolerance's size, for the loop-closure test.
@@ -238,6 +242,7 @@ class BugRun:
         self.leave_boundary_m = 0.0
         self.trail = []
         self._trail_cells = {}
+        self.turn_sign, self.reversals = 0.0, 0
 
     def _closed_loop(self, here: tuple[float, float], theta: float, near_hit: float) -> float | None:
         """Where the boundary loop closed (its start's boundary length), or ``None`` while open.
@@ -416,7 +421,23 @@ class BugRun:
             reach_m=self.robot.body_radius_m + 0.5 * p.standoff_m,
             closing_m=2.0 * distance - p.gap_margin_m,
         )
-        return follow(wall, self.side, distance, blocked, p.wall)
+        command = follow(wall, self.side, distance, blocked, p.wall)
+        # A turn in place that keeps reversing is a dither between two nearest returns about
+        # equally far (two corners across a gap near the closing width): the wall estimate
+        # jumps from one to the other and each asks for the other turn. After two reversals
+        # without moving, turn away from the wall, as at a concave corner (the gap is closed),
+        # until the follower drives again. Hand-made room 39 (Bug1, no noise) stalled so to
+        # the time limit between the corners of two boxes 0.85 m apart.
+        if command.v_mps > 0.0:
+            self.turn_sign, self.reversals = 0.0, 0
+        elif self.reversals >= 2:
+            command = Command(0.0, -self.side * p.wall.max_turn_radps)
+        elif command.omega_radps != 0.0:
+            sign = math.copysign(1.0, command.omega_radps)
+            if self.turn_sign * sign < 0.0:
+                self.reversals += 1
+            self.turn_sign = sign
+        return command
 
 
 def run_bug(
