@@ -120,6 +120,23 @@ def test_the_follower_does_not_stall_between_two_corners_across_a_closed_gap() -
     assert result.collisions == 0
 
 
+def test_bug1_goes_on_round_once_going_back_has_missed_l() -> None:
+    # Hand-made room 9: the boundary Bug1 circles (boxes and the arena wall, joined at gaps near
+    # the closing width) is another loop the other way round, so the way back to L missed it;
+    # Bug1 left from where it was, hit the same boundary and went back again to the time limit.
+    result = run(room(9), "bug1", 9, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_without_noise_every_hand_made_room_is_solved(controller: str) -> None:
+    # What fails with the default noise is then drift, not the algorithms' logic.
+    results = [run(room(seed), controller, seed, robot=exact_robot(), **EXACT_MOTION) for seed in range(50)]
+    assert [(r.seed, r.reason) for r in results if not r.success] == []
+    assert sum(r.collisions for r in results) == 0
+
+
 #: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
 #: Bug on each family take about 20 s.
 NOISY_WORLDS = 50
@@ -165,7 +182,7 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 44, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 45, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int

@@ -165,6 +165,9 @@ class BugRun:
     start_xy: tuple[float, float] = (math.nan, math.nan)
     last_xy: tuple[float, float] = (math.nan, math.nan)
     last_mline_m: float = math.nan
+    #: Bug1 is going to L back the other way round; once that has missed L, it never does.
+    going_back: bool = False
+    back_missed: bool = False
     #: The follower's last turn in place (+1 left, -1 right, 0 while driving) and how often it
     #: reversed without driving since (see ``_follow``).
     turn_sign: float = 0.0
@@ -303,12 +306,14 @@ class BugRun:
                 self.state = GO_TO_LEAVE_POINT
                 self.boundary_m = 0.0
                 # A loop without H is known only the way it was followed (the other way
-                # round may take the gap it skipped): go on round it, never back.
-                if ahead_m <= circumference / 2.0 or loop_m > 0.0:
-                    self.target_boundary_m = ahead_m
-                else:
+                # round may take the gap it skipped): go on round it, never back. So too
+                # once going back has missed L in this run (see below).
+                self.going_back = not (ahead_m <= circumference / 2.0 or loop_m > 0.0 or self.back_missed)
+                if self.going_back:
                     self.side = -self.side
                     self.target_boundary_m = circumference - ahead_m
+                else:
+                    self.target_boundary_m = ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
             if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
                 # Blocked only beyond the hit distance at an L nearer than H is the next
@@ -324,7 +329,12 @@ class BugRun:
             elif self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
                 # Past L's boundary length and L not met: odometry drifted, or this lap took
                 # another way (the follower did not repeat its loop). Leave if the goal
-                # direction is free here, else circle again from here as a new hit.
+                # direction is free here, else circle again from here as a new hit. If it
+                # was the way back, the boundaries here are not the same loop both ways
+                # round (gaps near the closing width): from now on go on round to L.
+                # Hand-made room 9 (no noise) went back, missed L, left, hit the same
+                # boundary and did it again to the time limit.
+                self.back_missed = self.back_missed or self.going_back
                 if self._goal_direction_free(goal_bearing):
                     self.state = MOVE_TO_GOAL
                 else:
