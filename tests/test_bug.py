@@ -137,6 +137,35 @@ def test_without_noise_every_hand_made_room_is_solved(controller: str) -> None:
     assert sum(r.collisions for r in results) == 0
 
 
+def goings_to_l(seed: int) -> list[tuple[bool, bool]]:
+    """Bug1 without noise in hand-made room ``seed``: (back the other way, met L) for each time
+    it went to L; missing L is getting past L's boundary length plus the slack without it."""
+    scenario = room(seed)
+    sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=exact_robot(), **EXACT_MOTION)
+    bug = BugRun("bug1", +1, sim, scenario.goal_xy, BugParams())
+    out = []
+    while sim.clock_s < 600.0 and bug.verdict is None:
+        if math.dist(sim.truth[:2], scenario.goal_xy) <= 0.3:
+            break
+        before, back, target_m = bug.state, bug.going_back, bug.target_boundary_m
+        command = bug.cycle()
+        if before == "GO_TO_LEAVE_POINT" and bug.state != before:
+            met = bug.state == "MOVE_TO_GOAL" and bug.boundary_m < target_m + BugParams().leave_slack_m
+            out.append((back, met or bug.verdict is not None))
+        sim.step(command.v_mps, command.omega_radps, 0.25)
+    return out
+
+
+@pytest.mark.parametrize("seed", [24, 27, 31, 36, 49])
+def test_bug1_going_back_to_l_meets_it(seed: int) -> None:
+    # Going back the other way round, Bug1 first turns in place until the wall is on its new
+    # side; left to the follower it arced a circle off the boundary (room 24: 1.1 m of length
+    # that was no boundary) and L was missed.
+    goings = goings_to_l(seed)
+    assert any(back for back, _ in goings), goings
+    assert all(met for _, met in goings), goings
+
+
 #: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
 #: Bug on each family take about 20 s.
 NOISY_WORLDS = 50
@@ -182,7 +211,7 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 45, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 46, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int

@@ -168,6 +168,8 @@ class BugRun:
     #: Bug1 is going to L back the other way round; once that has missed L, it never does.
     going_back: bool = False
     back_missed: bool = False
+    #: Bug1 has just turned to go back and has not yet got the wall on its new side.
+    turning_round: bool = False
     #: The follower's last turn in place (+1 left, -1 right, 0 while driving) and how often it
     #: reversed without driving since (see ``_follow``).
     turn_sign: float = 0.0
@@ -246,6 +248,7 @@ class BugRun:
         self.trail = []
         self._trail_cells = {}
         self.turn_sign, self.reversals = 0.0, 0
+        self.turning_round = False
 
     def _closed_loop(self, here: tuple[float, float], theta: float, near_hit: float) -> float | None:
         """Where the boundary loop closed (its start's boundary length), or ``None`` while open.
@@ -311,18 +314,20 @@ class BugRun:
                 self.going_back = not (ahead_m <= circumference / 2.0 or loop_m > 0.0 or self.back_missed)
                 if self.going_back:
                     self.side = -self.side
+                    self.turning_round = True
                     self.target_boundary_m = circumference - ahead_m
                 else:
                     self.target_boundary_m = ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
+            # Blocked only beyond the hit distance at an L nearer than H is the next obstacle
+            # (a neighbour across a gap near the closing width), not this one: Lumelsky's Bug1
+            # leaves ("can move toward the target") and meets it as the next hit. Calling that
+            # "unreachable" was Bug1's false verdict in room 0.
+            beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
+            nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
+            can_leave = self._goal_direction_free(goal_bearing) or (beyond_hit and nearer)
             if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
-                # Blocked only beyond the hit distance at an L nearer than H is the next
-                # obstacle (a neighbour across a gap near the closing width), not this one:
-                # Lumelsky's Bug1 leaves ("can move toward the target") and meets it as the
-                # next hit. Calling that "unreachable" was Bug1's false verdict in room 0.
-                beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
-                nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
-                if self._goal_direction_free(goal_bearing) or (beyond_hit and nearer):
+                if can_leave:
                     self.state = MOVE_TO_GOAL
                 else:
                     self.verdict = "unreachable"
@@ -432,6 +437,16 @@ class BugRun:
             closing_m=2.0 * distance - p.gap_margin_m,
         )
         command = follow(wall, self.side, distance, blocked, p.wall)
+        # Going back the other way round: turn in place (toward the new wall side, away from
+        # the wall) until the wall is seen on that side and the follower drives along it.
+        # Left to the follower, the blind side made it arc a full circle off the boundary
+        # (hand-made room 24, no noise: 1.1 m of boundary length that was no boundary, and L
+        # missed).
+        if self.turning_round:
+            if wall is not None and command.v_mps > 0.0:
+                self.turning_round = False
+            else:
+                return Command(0.0, self.side * p.wall.max_turn_radps)
         # A turn in place that keeps reversing is a dither between two nearest returns about
         # equally far (two corners across a gap near the closing width): the wall estimate
         # jumps from one to the other and each asks for the other turn. After two reversals
