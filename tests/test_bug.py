@@ -137,11 +137,15 @@ def test_without_noise_every_hand_made_room_is_solved(controller: str) -> None:
     assert sum(r.collisions for r in results) == 0
 
 
-def goings_to_l(seed: int) -> list[tuple[bool, bool]]:
-    """Bug1 without noise in hand-made room ``seed``: (back the other way, met L) for each time
-    it went to L; missing L is getting past L's boundary length plus the slack without it."""
+def goings_to_l(seed: int, noisy: bool = False) -> list[tuple[bool, bool]]:
+    """Bug1 in hand-made room ``seed`` (without noise unless ``noisy``): (back the other way,
+    met L) for each time it went to L; missing L is getting past L's boundary length plus the
+    slack without it."""
     scenario = room(seed)
-    sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=exact_robot(), **EXACT_MOTION)
+    if noisy:
+        sim = Simulator(scenario.world, scenario.start_pose, seed=seed)
+    else:
+        sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=exact_robot(), **EXACT_MOTION)
     bug = BugRun("bug1", +1, sim, scenario.goal_xy, BugParams())
     out = []
     while sim.clock_s < 600.0 and bug.verdict is None:
@@ -160,10 +164,21 @@ def goings_to_l(seed: int) -> list[tuple[bool, bool]]:
 def test_bug1_going_back_to_l_meets_it(seed: int) -> None:
     # Going back the other way round, Bug1 first turns in place until the wall is on its new
     # side; left to the follower it arced a circle off the boundary (room 24: 1.1 m of length
-    # that was no boundary) and L was missed.
+    # that was no boundary) and L was missed. Leaving where the boundary comes as near the goal
+    # as L did (near L's length) also counts as at L, as Bug1 means it.
     goings = goings_to_l(seed)
     assert any(back for back, _ in goings), goings
     assert all(met for _, met in goings), goings
+
+
+def test_with_the_default_noise_bug1_mostly_meets_l() -> None:
+    # Drift moves the belief off L's recorded spot by the time Bug1 comes back to L's boundary
+    # length; it then went on 1 m past L and left from there (9 of 61 goings to L on these
+    # rooms, 5 of 60 now). Near L's length and as near the goal as L was, it is at L for Bug1's
+    # purpose.
+    goings = [g for seed in range(NOISY_WORLDS) for g in goings_to_l(seed, noisy=True)]
+    missed = sum(not met for _, met in goings)
+    assert missed <= 6, (missed, len(goings))
 
 
 #: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
@@ -211,7 +226,7 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 46, 2), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 47, 1), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int

@@ -326,11 +326,22 @@ class BugRun:
             beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
             nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
             can_leave = self._goal_direction_free(goal_bearing) or (beyond_hit and nearer)
+            # Near L's boundary length and as near the goal as L was: this is L for Bug1's
+            # purpose (leave where the boundary comes nearest the goal), though the follower's
+            # swing at a corner may put it more than the tolerance from L's recorded spot: the
+            # way back, the wall on the other hand, swings out elsewhere. Without noise it had
+            # missed L in 13 of 56 goings to L on the hand-made rooms, mostly on the way back.
+            as_near = (
+                abs(self.boundary_m - self.target_boundary_m) <= p.leave_slack_m
+                and goal_m <= self.leave_goal_m + p.leave_tolerance_m
+            )
             if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
                 if can_leave:
                     self.state = MOVE_TO_GOAL
                 else:
                     self.verdict = "unreachable"
+            elif as_near and can_leave:
+                self.state = MOVE_TO_GOAL
             elif self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
                 # Past L's boundary length and L not met: odometry drifted, or this lap took
                 # another way (the follower did not repeat its loop). Leave if the goal
