@@ -160,12 +160,13 @@ def goings_to_l(seed: int, noisy: bool = False) -> list[tuple[bool, bool]]:
     return out
 
 
-@pytest.mark.parametrize("seed", [24, 27, 31, 36, 49])
+@pytest.mark.parametrize("seed", [21, 24, 27, 31, 36, 49])
 def test_bug1_going_back_to_l_meets_it(seed: int) -> None:
-    # Going back the other way round, Bug1 first turns in place until the wall is on its new
-    # side; left to the follower it arced a circle off the boundary (room 24: 1.1 m of length
-    # that was no boundary) and L was missed. Leaving where the boundary comes as near the goal
-    # as L did (near L's length) also counts as at L, as Bug1 means it.
+    # Going back the other way round, Bug1 first turns in place to the reverse heading, the wall
+    # on its new side; left to the follower it arced a circle off the boundary (room 24: 1.1 m
+    # of length that was no boundary) and L was missed; turning until any wall showed on the
+    # new side, it took the boxes across a 1.1 m gap for the wall in room 21. Leaving where the
+    # boundary comes as near the goal as L did (near L's length) also counts as at L.
     goings = goings_to_l(seed)
     assert any(back for back, _ in goings), goings
     assert all(met for _, met in goings), goings
@@ -174,11 +175,11 @@ def test_bug1_going_back_to_l_meets_it(seed: int) -> None:
 def test_with_the_default_noise_bug1_mostly_meets_l() -> None:
     # Drift moves the belief off L's recorded spot by the time Bug1 comes back to L's boundary
     # length; it then went on 1 m past L and left from there (9 of 61 goings to L on these
-    # rooms, 5 of 60 now). Near L's length and as near the goal as L was, it is at L for Bug1's
+    # rooms, 3 of 56 now). Near L's length and as near the goal as L was, it is at L for Bug1's
     # purpose.
     goings = [g for seed in range(NOISY_WORLDS) for g in goings_to_l(seed, noisy=True)]
     missed = sum(not met for _, met in goings)
-    assert missed <= 6, (missed, len(goings))
+    assert missed <= 4, (missed, len(goings))
 
 
 #: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each

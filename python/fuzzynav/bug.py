@@ -170,6 +170,7 @@ class BugRun:
     back_missed: bool = False
     #: Bug1 has just turned to go back and has not yet got the wall on its new side.
     turning_round: bool = False
+    turn_round_rad: float = 0.0
     #: The follower's last turn in place (+1 left, -1 right, 0 while driving) and how often it
     #: reversed without driving since (see ``_follow``).
     turn_sign: float = 0.0
@@ -315,6 +316,7 @@ class BugRun:
                 if self.going_back:
                     self.side = -self.side
                     self.turning_round = True
+                    self.turn_round_rad = wrap_angle(self.sim.believed[2] + math.pi)
                     self.target_boundary_m = circumference - ahead_m
                 else:
                     self.target_boundary_m = ahead_m
@@ -449,15 +451,15 @@ class BugRun:
         )
         command = follow(wall, self.side, distance, blocked, p.wall)
         # Going back the other way round: turn in place (toward the new wall side, away from
-        # the wall) until the wall is seen on that side and the follower drives along it.
+        # the wall) to the reverse heading, so the wall followed is on the new side, abeam.
         # Left to the follower, the blind side made it arc a full circle off the boundary
         # (hand-made room 24, no noise: 1.1 m of boundary length that was no boundary, and L
-        # missed).
+        # missed); turning only until some wall was seen on the new side, it took the nearest
+        # obstacle on the free side for the wall (room 21: the boxes across a 1.1 m gap).
         if self.turning_round:
-            if wall is not None and command.v_mps > 0.0:
-                self.turning_round = False
-            else:
+            if abs(wrap_angle(self.turn_round_rad - self.sim.believed[2])) > 0.2:
                 return Command(0.0, self.side * p.wall.max_turn_radps)
+            self.turning_round = False
         # A turn in place that keeps reversing is a dither between two nearest returns about
         # equally far (two corners across a gap near the closing width): the wall estimate
         # jumps from one to the other and each asks for the other turn. After two reversals
