@@ -203,13 +203,12 @@ def front_blocked(
 
     A return blocks when it lies less than ``reach_m`` ahead of the centre and either in the
     body's strip (``body_half_m`` each side) or, on the side away from the wall, nearer than
-    ``closing_m`` to the wall line: a gap between the followed wall and another obstacle
+    ``closing_m`` to the wall: a gap between the followed wall and another obstacle
     narrower than ``closing_m`` is closed. The test is on the gap's width, measured from the
     wall estimate, not on how far the robot happens to be from the wall this cycle: a fixed
     strip beside the robot closed a 1.0 m gap when the follower had swung out to 0.65 m from
     the wall and let it through at 0.46 m, so laps round the same obstacles took different
-    boundaries. Without a wall estimate the strip on the free side is ``closing_m`` minus the
-    body's half width... no: minus half of ``closing_m`` (the nominal standoff distance).
+    boundaries. The width is measured along the robot's lateral axis, from the wall line.
     """
     # The wall's distance along the robot's lateral axis; the nominal half of the closing width
     # when the wall is unseen or its normal is more than 60 degrees off abeam (rounding a
