@@ -9,7 +9,7 @@ figure is compared with itself across commits (docs/decisions.md quotes it).
 
 Run from the repository root (with fuzzynav installed)::
 
-    python benches/bench_bug_cycle.py             # about 30 s
+    python benches/bench_bug_cycle.py             # about 10 s
     python benches/bench_bug_cycle.py --profile   # and the cProfile of one pass, top 15
 """
 

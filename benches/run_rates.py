@@ -6,7 +6,7 @@ floors under these numbers; this prints the numbers.
 
 Run from the repository root (with fuzzynav installed)::
 
-    python benches/run_rates.py      # about a minute
+    python benches/run_rates.py      # about half a minute
 """
 
 from __future__ import annotations
