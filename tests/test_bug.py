@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 from bug_worlds import box_by_the_wall, closed_room, separated_boxes, spiral, u_trap
-from fuzzynav import ConfigError, Nomad200, run
-from fuzzynav.bug import BugParams
+from fuzzynav import ConfigError, Nomad200, Simulator, World, run
+from fuzzynav.bug import BugParams, BugRun
 from fuzzynav.run_result import BEHAVIORS
 from hand_made_worlds import room
 
@@ -111,17 +111,123 @@ def test_a_gap_narrower_than_twice_the_standoff_is_closed_both_ways_round(
     assert result.collisions == 0
 
 
-@pytest.mark.parametrize(("controller", "floor"), [("bug1", 17), ("bug2-left", 18), ("bug2-right", 18)])
+def test_the_follower_does_not_stall_between_two_corners_across_a_closed_gap() -> None:
+    # Hand-made room 39: a thin box's top corner and the next box's corner 0.85 m apart, the
+    # robot between them about equally far from both; the wall estimate jumped from one to the
+    # other and the follower turned left, right, left... in place to the time limit.
+    result = run(room(39), "bug1", 39, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
+def test_bug1_goes_on_round_once_going_back_has_missed_l() -> None:
+    # Hand-made room 9: the boundary Bug1 circles (boxes and the arena wall, joined at gaps near
+    # the closing width) is another loop the other way round, so the way back to L missed it;
+    # Bug1 left from where it was, hit the same boundary and went back again to the time limit.
+    result = run(room(9), "bug1", 9, robot=exact_robot(), **EXACT_MOTION)
+    assert result.success, result.reason
+    assert result.collisions == 0
+
+
+@pytest.mark.parametrize("controller", BUGS)
+def test_without_noise_every_hand_made_room_is_solved(controller: str) -> None:
+    # What fails with the default noise is then drift, not the algorithms' logic.
+    results = [run(room(seed), controller, seed, robot=exact_robot(), **EXACT_MOTION) for seed in range(50)]
+    assert [(r.seed, r.reason) for r in results if not r.success] == []
+    assert sum(r.collisions for r in results) == 0
+
+
+def goings_to_l(seed: int, noisy: bool = False) -> list[tuple[bool, bool]]:
+    """Bug1 in hand-made room ``seed`` (without noise unless ``noisy``): (back the other way,
+    met L) for each time it went to L; missing L is getting past L's boundary length plus the
+    slack without it."""
+    scenario = room(seed)
+    if noisy:
+        sim = Simulator(scenario.world, scenario.start_pose, seed=seed)
+    else:
+        sim = Simulator(scenario.world, scenario.start_pose, seed=seed, robot=exact_robot(), **EXACT_MOTION)
+    bug = BugRun("bug1", +1, sim, scenario.goal_xy, BugParams())
+    out = []
+    while sim.clock_s < 600.0 and bug.verdict is None:
+        if math.dist(sim.truth[:2], scenario.goal_xy) <= 0.3:
+            break
+        before, back, target_m = bug.state, bug.going_back, bug.target_boundary_m
+        command = bug.cycle()
+        if before == "GO_TO_LEAVE_POINT" and bug.state != before:
+            met = bug.state == "MOVE_TO_GOAL" and bug.boundary_m < target_m + BugParams().leave_slack_m
+            out.append((back, met or bug.verdict is not None))
+        sim.step(command.v_mps, command.omega_radps, 0.25)
+    return out
+
+
+@pytest.mark.parametrize("seed", [21, 24, 27, 31, 36, 49])
+def test_bug1_going_back_to_l_meets_it(seed: int) -> None:
+    # Going back the other way round, Bug1 first turns in place to the reverse heading, the wall
+    # on its new side; left to the follower it arced a circle off the boundary (room 24: 1.1 m
+    # of length that was no boundary) and L was missed; turning until any wall showed on the
+    # new side, it took the boxes across a 1.1 m gap for the wall in room 21. Leaving where the
+    # boundary comes as near the goal as L did (near L's length) also counts as at L.
+    goings = goings_to_l(seed)
+    assert any(back for back, _ in goings), goings
+    assert all(met for _, met in goings), goings
+
+
+def test_with_the_default_noise_bug1_mostly_meets_l() -> None:
+    # Drift moves the belief off L's recorded spot by the time Bug1 comes back to L's boundary
+    # length; it then went on 1 m past L and left from there (9 of 61 goings to L on these
+    # rooms, 3 of 56 now). Near L's length and as near the goal as L was, it is at L for Bug1's
+    # purpose.
+    goings = [g for seed in range(NOISY_WORLDS) for g in goings_to_l(seed, noisy=True)]
+    missed = sum(not met for _, met in goings)
+    assert missed <= 4, (missed, len(goings))
+
+
+#: Noisy runs per world family: the issue asks for the rate "on most worlds"; 50 runs of each
+#: Bug on each family take about 20 s.
+NOISY_WORLDS = 50
+
+
+def closes_the_gap(gap_m: float, wall_m: float) -> bool:
+    """Whether the follower, along a wall at ``wall_m`` from its centre, stops for a box ``gap_m``
+    off the wall on its free side (it turns in place away from the wall: a closed gap)."""
+    world = World(12.0, 8.0)
+    world.add_box(1.0, 1.0, 11.0, 3.0)  # the followed wall: y = 3, on the robot's right
+    world.add_box(6.0, 3.0 + gap_m, 8.0, 5.0)  # across the gap, on the left
+    for i in range(30):
+        x = 4.5 + 0.05 * i
+        if x > 6.0 - 0.27 and gap_m - wall_m < 0.27:
+            break  # the body would overlap the box
+        sim = Simulator(world, (x, 3.0 + wall_m, 0.0), seed=0, robot=exact_robot())
+        bug = BugRun("bug1", +1, sim, (11.5, 7.0), BugParams())
+        bug._start_boundary(sim.believed[:2])  # following, the obstacle on the right
+        if bug.cycle().v_mps == 0.0:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("wall_m", [0.40, 0.4625, 0.55, 0.65])
+def test_the_follower_decides_a_gap_by_its_width_not_by_its_own_distance_from_the_wall(wall_m: float) -> None:
+    # The follower's distance from the wall swings between laps (0.40-0.76 m round a 2 m box).
+    # A gap closed at one distance and open at another made laps round the same obstacles take
+    # different boundaries: with a fixed strip beside the robot, 0.85 m was open at 0.40 m from
+    # the wall and 1.0 m closed at 0.65 m. The closing width is 2 x 0.4625 - 0.05 = 0.875 m.
+    assert closes_the_gap(0.85, wall_m)
+    assert not closes_the_gap(1.0, wall_m)
+
+
+@pytest.mark.parametrize(("controller", "floor"), [("bug1", 46), ("bug2-left", 50), ("bug2-right", 50)])
 def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: int) -> None:
-    results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(20)]
+    results = [run(separated_boxes(seed)[0], controller, seed) for seed in range(NOISY_WORLDS)]
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
-    assert reached >= floor, f"{controller}: {reached}/20 reached the goal with the default noise; {failed}"
+    assert reached >= floor, (
+        f"{controller}: {reached}/{NOISY_WORLDS} reached the goal (default noise); {failed}"
+    )
     assert sum(r.collisions for r in results) == 0
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 17, 1), ("bug2-left", 19, 0), ("bug2-right", 18, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 47, 1), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int
@@ -129,10 +235,10 @@ def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     # The fuzzy tests' rooms (overlapping boxes, boxes near walls, gaps near the closing width):
     # the goal is reachable in every one, so each "unreachable" is a false verdict. Bug2 used to
     # give three (a neighbouring box within the old leave clearance; two loops without H).
-    results = [run(room(seed), controller, seed) for seed in range(20)]
+    results = [run(room(seed), controller, seed) for seed in range(NOISY_WORLDS)]
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
-    assert reached >= floor, f"{controller}: {reached}/20 rooms reached with the default noise; {failed}"
+    assert reached >= floor, f"{controller}: {reached}/{NOISY_WORLDS} rooms reached (default noise); {failed}"
     assert sum(r.reason == "unreachable" for r in results) <= verdicts, failed
     assert sum(r.collisions for r in results) == 0
 

@@ -48,14 +48,19 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
 from fuzzynav.behaviors import Command, wrap_angle
 from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
-from fuzzynav.wall_following import WallFollowingParams, follow, free_distance, wall_estimate
+from fuzzynav.wall_following import (
+    RingScan,
+    WallFollowingParams,
+    follow,
+    free_distance,
+    front_blocked,
+    wall_estimate,
+)
 
 __all__ = ["BUG_CONTROLLERS", "BugParams", "BugRun", "bug_params", "run_bug"]
 
@@ -160,8 +165,24 @@ class BugRun:
     start_xy: tuple[float, float] = (math.nan, math.nan)
     last_xy: tuple[float, float] = (math.nan, math.nan)
     last_mline_m: float = math.nan
+    #: Bug1 is going to L back the other way round; once that has missed L, it never does.
+    going_back: bool = False
+    back_missed: bool = False
+    #: Bug1 has just turned to go back and has not yet got the wall on its new side.
+    turning_round: bool = False
+    turn_round_rad: float = 0.0
+    #: The follower's last turn in place (+1 left, -1 right, 0 while driving) and how often it
+    #: reversed without driving since (see ``_follow``).
+    turn_sign: float = 0.0
+    reversals: int = 0
     #: The boundary followed since the hit: (x, y, theta, boundary length) every trail spacing.
     trail: list[tuple[float, float, float, float]] = field(default_factory=list)
+    #: The same poses by grid cell of the return tolerance's size, for the loop-closure test.
+    _trail_cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = field(
+        default_factory=dict, init=False, repr=False
+    )
+    #: This cycle's scan as points in the robot frame (``cycle`` sets it before anything reads it).
+    _ring: RingScan = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         x, y, _ = self.sim.believed
@@ -185,6 +206,7 @@ class BugRun:
     def cycle(self) -> Command:
         """One control cycle: the state's transitions, then its command."""
         x, y, theta = self.sim.believed
+        self._ring = RingScan.of(self.sim.scan, self.robot)
         here = (x, y)
         step_m = math.dist(here, self.last_xy)
         self.last_xy = here
@@ -225,6 +247,9 @@ class BugRun:
         self.leave_goal_m = math.dist(here, self.goal_xy)
         self.leave_boundary_m = 0.0
         self.trail = []
+        self._trail_cells = {}
+        self.turn_sign, self.reversals = 0.0, 0
+        self.turning_round = False
 
     def _closed_loop(self, here: tuple[float, float], theta: float, near_hit: float) -> float | None:
         """Where the boundary loop closed (its start's boundary length), or ``None`` while open.
@@ -240,15 +265,30 @@ class BugRun:
         if self.left_hit and near_hit <= p.return_tolerance_m:
             return 0.0
         if not self.trail or self.boundary_m - self.trail[-1][3] >= p.trail_spacing_m:
-            self.trail.append((here[0], here[1], theta, self.boundary_m))
-        older = [t for t in self.trail if t[3] <= self.boundary_m - p.loop_min_m]
-        if not older:
-            return None
-        trail = np.array(older)
-        near = np.hypot(trail[:, 0] - here[0], trail[:, 1] - here[1]) <= p.return_tolerance_m
-        turned = np.abs((trail[:, 2] - theta + math.pi) % math.tau - math.pi)
-        closing = np.flatnonzero(near & (turned <= p.loop_heading_rad))
-        return float(trail[closing[0], 3]) if closing.size else None
+            pose = (here[0], here[1], theta, self.boundary_m)
+            self.trail.append(pose)
+            self._trail_cells.setdefault(self._trail_cell(here), []).append(pose)
+        # Only trail poses within the tolerance can close the loop: they lie in the 3 x 3 cells
+        # (of the tolerance's size) around this one. The earliest along the boundary closes it.
+        cx, cy = self._trail_cell(here)
+        latest_m = self.boundary_m - p.loop_min_m
+        closing = math.inf
+        for i in (cx - 1, cx, cx + 1):
+            for j in (cy - 1, cy, cy + 1):
+                for x, y, heading, at_m in self._trail_cells.get((i, j), ()):
+                    if (
+                        at_m <= latest_m
+                        and at_m < closing
+                        and math.hypot(x - here[0], y - here[1]) <= p.return_tolerance_m
+                        and abs((heading - theta + math.pi) % math.tau - math.pi) <= p.loop_heading_rad
+                    ):
+                        closing = at_m
+        return closing if closing < math.inf else None
+
+    def _trail_cell(self, xy: tuple[float, float]) -> tuple[int, int]:
+        """The trail grid cell of ``xy`` (cells as wide as the return tolerance)."""
+        size = self.params.return_tolerance_m
+        return (math.floor(xy[0] / size), math.floor(xy[1] / size))
 
     def _bug1(
         self, here: tuple[float, float], goal_m: float, goal_bearing: float, loop_m: float | None
@@ -270,28 +310,49 @@ class BugRun:
                 self.state = GO_TO_LEAVE_POINT
                 self.boundary_m = 0.0
                 # A loop without H is known only the way it was followed (the other way
-                # round may take the gap it skipped): go on round it, never back.
-                if ahead_m <= circumference / 2.0 or loop_m > 0.0:
-                    self.target_boundary_m = ahead_m
-                else:
+                # round may take the gap it skipped): go on round it, never back. So too
+                # once going back has missed L in this run (see below).
+                self.going_back = not (ahead_m <= circumference / 2.0 or loop_m > 0.0 or self.back_missed)
+                if self.going_back:
                     self.side = -self.side
+                    self.turning_round = True
+                    self.turn_round_rad = wrap_angle(self.sim.believed[2] + math.pi)
                     self.target_boundary_m = circumference - ahead_m
+                else:
+                    self.target_boundary_m = ahead_m
         elif self.state == GO_TO_LEAVE_POINT:
+            # Blocked only beyond the hit distance at an L nearer than H is the next obstacle
+            # (a neighbour across a gap near the closing width), not this one: Lumelsky's Bug1
+            # leaves ("can move toward the target") and meets it as the next hit. Calling that
+            # "unreachable" was Bug1's false verdict in room 0.
+            beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
+            nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
+            can_leave = self._goal_direction_free(goal_bearing) or (beyond_hit and nearer)
+            # Near L's boundary length and as near the goal as L was: this is L for Bug1's
+            # purpose (leave where the boundary comes nearest the goal), though the follower's
+            # swing at a corner may put it more than the tolerance from L's recorded spot: the
+            # way back, the wall on the other hand, swings out elsewhere. Without noise it had
+            # missed L in 13 of 56 goings to L on the hand-made rooms, mostly on the way back.
+            as_near = (
+                abs(self.boundary_m - self.target_boundary_m) <= p.leave_slack_m
+                and goal_m <= self.leave_goal_m + p.leave_tolerance_m
+            )
             if math.dist(here, self.leave_xy) <= p.leave_tolerance_m:
-                # Blocked only beyond the hit distance at an L nearer than H is the next
-                # obstacle (a neighbour across a gap near the closing width), not this one:
-                # Lumelsky's Bug1 leaves ("can move toward the target") and meets it as the
-                # next hit. Calling that "unreachable" was Bug1's false verdict in room 0.
-                beyond_hit = self._strip_m(goal_bearing) >= self._hit_m()
-                nearer = goal_m < math.dist(self.hit_xy, self.goal_xy) - p.leave_margin_m
-                if self._goal_direction_free(goal_bearing) or (beyond_hit and nearer):
+                if can_leave:
                     self.state = MOVE_TO_GOAL
                 else:
                     self.verdict = "unreachable"
+            elif as_near and can_leave:
+                self.state = MOVE_TO_GOAL
             elif self.boundary_m >= self.target_boundary_m + p.leave_slack_m:
                 # Past L's boundary length and L not met: odometry drifted, or this lap took
                 # another way (the follower did not repeat its loop). Leave if the goal
-                # direction is free here, else circle again from here as a new hit.
+                # direction is free here, else circle again from here as a new hit. If it
+                # was the way back, the boundaries here are not the same loop both ways
+                # round (gaps near the closing width): from now on go on round to L.
+                # Hand-made room 9 (no noise) went back, missed L, left, hit the same
+                # boundary and did it again to the time limit.
+                self.back_missed = self.back_missed or self.going_back
                 if self._goal_direction_free(goal_bearing):
                     self.state = MOVE_TO_GOAL
                 else:
@@ -330,7 +391,7 @@ class BugRun:
     def _strip_m(self, bearing_rad: float) -> float:
         """The free distance along ``bearing_rad`` in a strip as wide as the body plus margins."""
         half = self.robot.body_radius_m + self.params.body_margin_m
-        return free_distance(self.sim.scan, self.robot, bearing_rad, half)
+        return free_distance(self._ring.returns, bearing_rad, half)
 
     def _hit_m(self) -> float:
         """The hit distance from the centre: the body radius plus the standoff."""
@@ -375,16 +436,46 @@ class BugRun:
         """The wall follower's command on the current side."""
         p = self.params
         distance = self._hit_m()
-        # Ahead is blocked by a return in the body's strip, widened on the side away from the
-        # wall to the standoff distance: a gap narrower than twice the standoff is closed,
-        # whichever way the robot comes to it (the boundary of the standoff-inflated obstacles).
-        body = self.robot.body_radius_m + p.body_margin_m
-        wide = distance - p.gap_margin_m
-        left, right = (body, wide) if self.side > 0 else (wide, body)
-        ahead = free_distance(self.sim.scan, self.robot, 0.0, right, left)
-        front_blocked = ahead < self.robot.body_radius_m + 0.5 * p.standoff_m
-        wall = wall_estimate(np.asarray(self.sim.scan.ir_m, dtype=np.float64), self.side, self.robot)
-        return follow(wall, self.side, distance, front_blocked, p.wall)
+        # Ahead is blocked by a return in the body's strip, or on the side away from the wall
+        # nearer the wall line than twice the standoff distance: such a gap is closed whichever
+        # way and at whatever distance the robot comes to it (the boundary of the
+        # standoff-inflated obstacles).
+        wall = wall_estimate(self._ring.ir, self.side)
+        blocked = front_blocked(
+            self._ring.returns,
+            wall,
+            self.side,
+            body_half_m=self.robot.body_radius_m + p.body_margin_m,
+            reach_m=self.robot.body_radius_m + 0.5 * p.standoff_m,
+            closing_m=2.0 * distance - p.gap_margin_m,
+        )
+        command = follow(wall, self.side, distance, blocked, p.wall)
+        # Going back the other way round: turn in place (toward the new wall side, away from
+        # the wall) to the reverse heading, so the wall followed is on the new side, abeam.
+        # Left to the follower, the blind side made it arc a full circle off the boundary
+        # (hand-made room 24, no noise: 1.1 m of boundary length that was no boundary, and L
+        # missed); turning only until some wall was seen on the new side, it took the nearest
+        # obstacle on the free side for the wall (room 21: the boxes across a 1.1 m gap).
+        if self.turning_round:
+            if abs(wrap_angle(self.turn_round_rad - self.sim.believed[2])) > 0.2:
+                return Command(0.0, self.side * p.wall.max_turn_radps)
+            self.turning_round = False
+        # A turn in place that keeps reversing is a dither between two nearest returns about
+        # equally far (two corners across a gap near the closing width): the wall estimate
+        # jumps from one to the other and each asks for the other turn. After two reversals
+        # without moving, turn away from the wall, as at a concave corner (the gap is closed),
+        # until the follower drives again. Hand-made room 39 (Bug1, no noise) stalled so to
+        # the time limit between the corners of two boxes 0.85 m apart.
+        if command.v_mps > 0.0:
+            self.turn_sign, self.reversals = 0.0, 0
+        elif self.reversals >= 2:
+            command = Command(0.0, -self.side * p.wall.max_turn_radps)
+        elif command.omega_radps != 0.0:
+            sign = math.copysign(1.0, command.omega_radps)
+            if self.turn_sign * sign < 0.0:
+                self.reversals += 1
+            self.turn_sign = sign
+        return command
 
 
 def run_bug(
