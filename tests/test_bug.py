@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from bug_worlds import box_by_the_wall, closed_room, separated_boxes, spiral, u_trap
-from fuzzynav import ConfigError, Nomad200, Simulator, World, run
+from fuzzynav import ConfigError, Nomad200, Scenario, Simulator, World, run
 from fuzzynav.bug import BugParams, BugRun
 from fuzzynav.run_result import BEHAVIORS
 from hand_made_worlds import room
@@ -227,7 +227,7 @@ def test_with_the_default_noise_most_worlds_are_solved(controller: str, floor: i
 
 
 @pytest.mark.parametrize(
-    ("controller", "floor", "verdicts"), [("bug1", 47, 1), ("bug2-left", 48, 0), ("bug2-right", 47, 0)]
+    ("controller", "floor", "verdicts"), [("bug1", 47, 1), ("bug2-left", 47, 0), ("bug2-right", 47, 0)]
 )
 def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     controller: str, floor: int, verdicts: int
@@ -235,6 +235,8 @@ def test_the_hand_made_rooms_are_mostly_solved_with_few_false_verdicts(
     # The fuzzy tests' rooms (overlapping boxes, boxes near walls, gaps near the closing width):
     # the goal is reachable in every one, so each "unreachable" is a false verdict. Bug2 used to
     # give three (a neighbouring box within the old leave clearance; two loops without H).
+    # Bug2(L) reached 48 before runs stopped at a believed arrival: room 9 got within 0.3 m of
+    # the goal only by dithering 300 s around where its odometry put the goal.
     results = [run(room(seed), controller, seed) for seed in range(NOISY_WORLDS)]
     reached = sum(r.success for r in results)
     failed = [(r.seed, r.reason) for r in results if not r.success]
@@ -282,3 +284,23 @@ def test_unknown_parameters_are_named() -> None:
     # Wall follower parameters pass through flat.
     result = run(separated_boxes(0)[0], "bug2-right", 0, follow_speed_mps=0.2, standoff_m=0.35)
     assert result.success, result.reason
+
+
+@pytest.mark.parametrize("controller", ["bug2-left", "fuzzy"])
+def test_a_robot_that_believes_it_arrived_stops_there(controller: str) -> None:
+    # A 10 % odometry bias over 12 m of open floor: the belief reaches the goal while the truth
+    # is about a metre off; after arrival_dwell_s of that the run ends instead of idling.
+    world = World(14.0, 10.0)
+    scenario = Scenario(world, (1.0, 5.0), (13.0, 5.0))
+    extra = {"localize": False} if controller == "fuzzy" else {}
+    result = run(scenario, controller, 3, bias=0.1, arrival_dwell_s=15.0, **extra)  # type: ignore[arg-type]
+    assert result.reason == "stopped-off-goal"
+    assert not result.success
+    assert result.goal_distance_m > 0.3
+    believed = result.trace.believed_pose[-1, :2]
+    assert np.hypot(*(believed - scenario.goal_xy)) <= 0.3
+    near = np.hypot(*(result.trace.believed_pose[:, :2] - scenario.goal_xy).T) <= 0.3
+    first = int(np.argmax(near))
+    assert near[first:].all()
+    assert result.time_s - result.trace.time_s[first] == pytest.approx(15.0, abs=0.3)
+    assert result.time_s < 200.0

@@ -83,6 +83,8 @@ class BugParams:
     Attributes:
         time_limit_s: the run fails when the clock passes this (SPEC §11).
         goal_tolerance_m: success when the true position is this near the goal.
+        arrival_dwell_s: the run stops ("stopped-off-goal") when odometry has put the robot
+            within ``goal_tolerance_m`` of the goal for this long without the truth getting there.
         cycle_s: control cycle.
         standoff_m: clearance between the body and the boundary it follows (the wall is kept
             at body radius + standoff from the centre); also the hit distance.
@@ -109,6 +111,7 @@ class BugParams:
 
     time_limit_s: float = 1500.0
     goal_tolerance_m: float = 0.3
+    arrival_dwell_s: float = 20.0
     cycle_s: float = 0.25
     standoff_m: float = 0.2
     max_speed_mps: float = 0.5
@@ -509,6 +512,9 @@ def run_bug(
             reason = "goal"
             break
         if sim.clock_s >= p.time_limit_s:
+            break
+        if recorder.stopped_off_goal(scenario.goal_xy, p.goal_tolerance_m, p.arrival_dwell_s):
+            reason = "stopped-off-goal"
             break
         command = bug.cycle()
         if bug.verdict is not None:

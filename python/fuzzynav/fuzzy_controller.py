@@ -52,6 +52,9 @@ class FuzzyParams:
     Attributes:
         rulebase: a shipped rulebase name (``fuzzynav.fuzzy.RULEBASES``) or an FLL path.
         time_limit_s: the run fails when the clock passes this (SPEC §11).
+        arrival_dwell_s: the run stops ("stopped-off-goal") when the belief has been within the
+            goal tolerance this long without the truth getting there (LO had that time to
+            notice the drift).
         localize: whether LO can correct the belief (off: pure odometry, for comparison).
         lo_refractory_s: LO is not chosen again sooner than this after a localization.
         rp_refractory_s: RP is not chosen again sooner than this after a replanning.
@@ -60,6 +63,7 @@ class FuzzyParams:
 
     rulebase: str | PathLike[str] = "paper"
     time_limit_s: float = 1500.0
+    arrival_dwell_s: float = 20.0
     localize: bool = True
     lo_refractory_s: float = 10.0
     rp_refractory_s: float = 2.0
@@ -126,6 +130,9 @@ def run_fuzzy(
             break
         clock_s = sim.clock_s
         if clock_s >= p.time_limit_s:
+            break
+        if recorder.stopped_off_goal(scenario.goal_xy, nav_p.goal_tolerance_m, p.arrival_dwell_s):
+            reason = "stopped-off-goal"
             break
         # 1. Sensors: the scan of the last step, into the VFH grid.
         scan = sim.scan

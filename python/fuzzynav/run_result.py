@@ -53,7 +53,9 @@ class RunResult:
         controller: "fuzzy", "bug1", "bug2-left" or "bug2-right".
         seed: the run's seed.
         success: the true position came within the goal tolerance before the time limit.
-        reason: "goal", "timeout", "unreachable" (a Bug's verdict) or "collision-limit".
+        reason: "goal"; "timeout"; "unreachable" (a Bug's verdict); or "stopped-off-goal": the
+            robot believed itself at the goal for ``arrival_dwell_s`` while it was not (its
+            odometry had drifted), so it stopped there.
         time_s: simulated time at the end.
         path_length_m: length of the true path.
         collisions: contacts with an obstacle (each stops the robot).
@@ -88,6 +90,8 @@ class RunRecorder:
     """What every controller's loop records: one trace row per cycle, then the ``RunResult``."""
 
     sim: Simulator
+    #: Clock when the belief last came within the goal tolerance (None: it is not there).
+    believed_arrival_s: float | None = None
     rows: list[tuple[float, ...]] = field(default_factory=list)
     chosen: list[int] = field(default_factory=list)
     counts: Counter[str] = field(default_factory=Counter)
@@ -103,6 +107,21 @@ class RunRecorder:
         self.counts[behavior] += 1
         self.chosen.append(BEHAVIORS.index(behavior))
         self.rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs, *subgoal_xy))
+
+    def stopped_off_goal(self, goal_xy: tuple[float, float], tolerance_m: float, dwell_s: float) -> bool:
+        """Whether the robot has believed itself within ``tolerance_m`` of the goal for
+        ``dwell_s`` on end (checked each cycle, after the true position missed the goal).
+
+        A robot whose odometry says it has arrived stops there: the run is over, and a failure,
+        rather than an idle wait for the time limit.
+        """
+        bx, by, _ = self.sim.believed
+        if math.hypot(bx - goal_xy[0], by - goal_xy[1]) > tolerance_m:
+            self.believed_arrival_s = None
+            return False
+        if self.believed_arrival_s is None:
+            self.believed_arrival_s = self.sim.clock_s
+        return self.sim.clock_s - self.believed_arrival_s >= dwell_s
 
     def result(
         self,
