@@ -177,10 +177,13 @@ def check_contact(contact: Contact, ccw: NDArray[np.float64], q: NDArray[np.floa
             # from a corner) would not normalize to unit length directly.
             offset = q - near.points[i]
             offset = offset / np.abs(offset).max()
-            expected.append(offset / np.hypot(*offset))
+            # The reference's nearest point carries rounding of ~1e-16 x the coordinates, so the
+            # direction of a tiny offset is only that good (a centre 1e-9 m off an edge: 2e-7).
+            rounding = 1e-14 * (1.0 + float(np.abs(q).max())) / near.distances[i]
+            expected.append((offset / np.hypot(*offset), 1e-7 + rounding))
         if near.signed_distance <= TOL:
-            expected.append(near.normals[i])
-        ok = ok or any(bool(np.hypot(*(normal - e)) <= 1e-7) for e in expected)
+            expected.append((near.normals[i], 1e-7))
+        ok = ok or any(bool(np.hypot(*(normal - e)) <= tol) for e, tol in expected)
     assert ok, (contact, near)
 
 
@@ -413,3 +416,13 @@ def test_rasterize_marks_covered_cells_and_only_overlapping_ones(data: st.DataOb
     # cell: a region within 1e-9 m of one line has area below 1e-9 · diagonal.
     assert np.all(occupied[area > 2e-9 * cell])
     assert set(np.unique(grid.occupancy).tolist()) <= {0, 100}
+
+
+def test_contact_normal_of_a_centre_a_nanometre_off_an_edge() -> None:
+    # Hypothesis found this: the reference's normal was 2e-7 off (its rounding), not the core's.
+    world = World(2.0, 2.0)
+    contacts = world.contacts_disk(0.25, 1e-9, 1.0)
+    bottom = next(c for c in contacts if c.obstacle == 0)
+    assert bottom.normal == (0.0, 1.0)
+    assert bottom.depth_m == pytest.approx(1.0 - 1e-9, abs=1e-15)
+    check_contact(bottom, walls(2.0, 2.0)[0], np.array([0.25, 1e-9]), 1.0)
