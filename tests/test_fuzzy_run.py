@@ -102,7 +102,9 @@ def test_localization_keeps_the_belief_near_the_truth_over_300_m() -> None:
     scenario = serpentine()
     odometry = run(scenario, seed=4, localize=False, time_limit_s=1500.0)
     corrected = run(scenario, seed=4, time_limit_s=1500.0)
-    assert odometry.path_length_m > 280.0
+    # Lost by 1.5 m, the odometry-only robot wanders in OA at a lane's end after ~200 m (where it
+    # wedges depends on every earlier cycle; it drove 298 m before the blocked-PT guard).
+    assert odometry.path_length_m > 190.0
     assert corrected.success, corrected.reason
     assert corrected.path_length_m > 280.0
     # Pure odometry drifts: its error grows along the run.

@@ -58,6 +58,8 @@ class FuzzyParams:
         localize: whether LO can correct the belief (off: pure odometry, for comparison).
         lo_refractory_s: LO is not chosen again sooner than this after a localization.
         rp_refractory_s: RP is not chosen again sooner than this after a replanning.
+        pt_blocked_s: when the rules choose PT while its way ahead has been blocked (within the
+            stopping margin) this long, OA runs instead.
         navigation: the behaviors' parameters.
     """
 
@@ -67,6 +69,7 @@ class FuzzyParams:
     localize: bool = True
     lo_refractory_s: float = 10.0
     rp_refractory_s: float = 2.0
+    pt_blocked_s: float = 2.0
     navigation: NavigationParams = field(default_factory=NavigationParams)
 
 
@@ -123,6 +126,7 @@ def run_fuzzy(
     recorder = RunRecorder(sim)
     gx, gy = scenario.goal_xy
     reason = "timeout"
+    blocked_since_s: float | None = None
     while True:
         tx, ty, _ = sim.truth
         if math.hypot(tx - gx, ty - gy) <= nav_p.goal_tolerance_m:
@@ -163,6 +167,15 @@ def run_fuzzy(
             masked.add("RP")
         if name in masked:
             name = _decide(evaluation.term_degrees, terms, frozenset(masked))
+        if name == "PT" and inputs.clear_ahead_m <= nav_p.stop_margin_m and not sim.in_contact:
+            # PT cannot advance: its way ahead is blocked within the stopping margin. PA's
+            # sweep is 3 cm narrower than this guard's, so at a grazing corner PA can read
+            # "free" while PT stands still forever; after pt_blocked_s of that, OA steers.
+            blocked_since_s = clock_s if blocked_since_s is None else blocked_since_s
+            if clock_s - blocked_since_s >= p.pt_blocked_s:
+                name = "OA"
+        elif name == "PT":
+            blocked_since_s = None
         # 5. The one behavior runs; its command goes to the robot.
         command = behaviors[name].act(nav)
         sim.step(command.v_mps, command.omega_radps, command.dt_s or nav_p.cycle_s)
