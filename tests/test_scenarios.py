@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 RATIOS = (0.0, 0.6, 1.0, 1.4)
-SMALL = {"width_m": 18.0, "height_m": 14.0, "known_obstacles": 8}
+SMALL = {"width_m": 18.0, "height_m": 14.0, "known_obstacles": 8, "wall_length_m": (3.0, 8.0)}
 
 
 Box = tuple[float, float, float, float]
@@ -105,6 +105,7 @@ def test_default_world_has_walls_and_boxes() -> None:
                 "ratio": 0.0,
                 "width_m": 16.0,
                 "height_m": 12.0,
+                "wall_length_m": (3.0, 8.0),
                 "known_obstacles": 60,
                 "max_draws": 50,
             },
@@ -116,6 +117,7 @@ def test_default_world_has_walls_and_boxes() -> None:
                 "ratio": 40.0,
                 "width_m": 16.0,
                 "height_m": 12.0,
+                "wall_length_m": (3.0, 8.0),
                 "known_obstacles": 2,
                 "max_draws": 60,
             },

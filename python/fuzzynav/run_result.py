@@ -109,9 +109,9 @@ class RunRecorder:
         self.rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs, *subgoal_xy))
 
     def stopped_off_goal(self, goal_xy: tuple[float, float], tolerance_m: float, dwell_s: float) -> bool:
-        """Whether the robot has believed itself within ``tolerance_m`` of the goal for
-        ``dwell_s`` on end (checked each cycle, after the true position missed the goal).
+        """Whether the belief has been within ``tolerance_m`` of the goal for ``dwell_s``.
 
+        Checked each cycle, after the true position missed the goal.
         A robot whose odometry says it has arrived stops there: the run is over, and a failure,
         rather than an idle wait for the time limit.
         """

@@ -56,11 +56,11 @@ class GeneratorParams:
         max_draws: how many draws of a world, or of one obstacle, before giving up.
     """
 
-    width_m: float = 24.0
-    height_m: float = 18.0
-    known_obstacles: int = 14
+    width_m: float = 36.0
+    height_m: float = 27.0
+    known_obstacles: int = 28
     wall_fraction: float = 0.5
-    wall_length_m: tuple[float, float] = (3.0, 8.0)
+    wall_length_m: tuple[float, float] = (4.0, 12.0)
     wall_thickness_m: float = 0.2
     attached_wall_fraction: float = 0.5
     box_size_m: tuple[float, float] = (0.5, 2.0)
