@@ -90,8 +90,11 @@ def test_cli_envs_4_end_to_end(tmp_path: Path) -> None:
         cells = [c.strip() for c in line.strip("|").split("|")]
         by_label.setdefault(cells[0], []).append(cells)
     for controller in CONTROLLERS:
-        time_row, failure_row = by_label[CONTROLLER_LABELS[controller]]
+        time_row, failure_row, reasons_row = by_label[CONTROLLER_LABELS[controller]]
         assert len(time_row) == len(failure_row) == 1 + 3 * 4
+        failures = sum(r["success"] == "0" for r in rows if r["controller"] == controller)
+        assert reasons_row[1] == "16"
+        assert sum(int(n) for n in reasons_row[2:]) == failures
         for k, ratio in enumerate((0, 60, 100, 140)):
             mine = [r for r in rows if r["controller"] == controller and int(r["ratio_percent"]) == ratio]
             ok = [float(r["time_s"]) for r in mine if r["success"] == "1"]
@@ -349,5 +352,6 @@ def test_fidelity_reads_the_papers_structure_from_the_cells() -> None:
     ]
     lines = fidelity(summarize(flipped, list(paper_like), [0, 140], seed=0))
     assert any(line.startswith("differs: the paper's order") for line in lines), lines
-    markdown = tables_markdown(summarize(rows, list(paper_like), [0, 140], seed=0), title="t")
-    assert markdown.count("\n| Bug1 |") == 2
+    markdown = tables_markdown(summarize(rows, list(paper_like), [0, 140], seed=0), rows, title="t")
+    assert markdown.count("\n| Bug1 |") == 3
+    assert "| fuzzy | 20 | 1 |" in markdown  # one timeout among the fuzzy controller's 20 runs

@@ -295,7 +295,7 @@ def plot_mean_times(summary: Summary, path: str | os.PathLike[str]) -> Path:
     """Table I as a bar chart, with its intervals and the paper's figures.
 
     Per ratio, a bar per controller (mean time to goal over the successes) with its 95 %
-    bootstrap interval, and the paper's figure as a black tick.
+    bootstrap interval, and the paper's figure as a red diamond.
 
     Raises:
         ConfigError: ``path`` does not end in ``.png``.
@@ -326,8 +326,8 @@ def plot_mean_times(summary: Summary, path: str | os.PathLike[str]) -> Path:
         px = [x for x, v in zip(xs, paper, strict=True) if v is not None]
         py = [v for v in paper if v is not None]
         if py:
-            ax.scatter(px, py, marker="_", s=300, color="black", zorder=3)
-    ax.scatter([], [], marker="_", s=300, color="black", label="paper")
+            ax.scatter(px, py, marker="D", s=28, color="#d62728", edgecolors="black", zorder=3)
+    ax.scatter([], [], marker="D", s=28, color="#d62728", edgecolors="black", label="paper")
     ax.set_xticks(np.arange(len(ratios)), [f"{r} %" for r in ratios])
     ax.set_xlabel("unknown / known obstacles")
     ax.set_ylabel("mean time to goal, successful runs (s)")

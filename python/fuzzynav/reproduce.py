@@ -47,7 +47,9 @@ def reproduce(config: ExperimentConfig, *, console: Console | None = None) -> Re
     out = config.out
     files = [
         write_text_atomically(out / "runs.csv", runs_csv(outcome.rows)),
-        write_text_atomically(out / "tables.md", tables_markdown(summary, title=_title(config))),
+        write_text_atomically(
+            out / "tables.md", tables_markdown(summary, outcome.rows, title=_title(config))
+        ),
         write_text_atomically(out / "sweep.json", _sweep_json(config, outcome)),
         plot_mean_times(summary, out / "table1.png"),
     ]

@@ -263,8 +263,23 @@ def _markdown_table(header: list[str], body: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def tables_markdown(summary: Summary, *, title: str) -> str:
-    """Tables I and II and the fidelity block as one Markdown document."""
+def failure_reason_rows(rows: Sequence[RunRow]) -> tuple[list[str], list[list[str]]]:
+    """How the failed runs ended, per controller over every ratio."""
+    controllers = list(dict.fromkeys(r.controller for r in rows))
+    reasons = sorted({r.reason for r in rows if not r.success})
+    header = ["controller", "runs", *reasons]
+    body = []
+    for controller in controllers:
+        mine = [r for r in rows if r.controller == controller]
+        body.append(
+            [CONTROLLER_LABELS.get(controller, controller), str(len(mine))]
+            + [str(sum(r.reason == reason for r in mine)) for reason in reasons]
+        )
+    return header, body
+
+
+def tables_markdown(summary: Summary, rows: Sequence[RunRow], *, title: str) -> str:
+    """Tables I and II, the failures by reason and the fidelity block as one Markdown document."""
     parts = [
         f"# {title}",
         "## Table I: mean time to goal over successful runs (s)",
@@ -273,9 +288,12 @@ def tables_markdown(summary: Summary, *, title: str) -> str:
         "times faster.",
         _markdown_table(*table_i_rows(summary)),
         "## Table II: failure rate",
-        "A run fails when the robot's true position is not within 0.3 m of the goal by the time limit, "
-        "or it stops (a Bug's unreachable verdict). The paper gives only the fuzzy controller's rates.",
+        "A run fails when the robot's true position does not come within 0.3 m of the goal: it runs out "
+        "of time, a Bug gives its unreachable verdict, or the robot stops where its drifted odometry puts "
+        "the goal. The paper gives only the fuzzy controller's rates.",
         _markdown_table(*table_ii_rows(summary)),
+        "### Failures by reason, all ratios",
+        _markdown_table(*failure_reason_rows(rows)),
         "## Fidelity",
         "\n".join(f"- {line}" for line in fidelity(summary)),
     ]
