@@ -110,7 +110,7 @@ def test_cli_envs_4_end_to_end(tmp_path: Path) -> None:
     # Run again: everything is in the database already.
     again = CliRunner().invoke(app, args)
     assert again.exit_code == 0, again.output
-    assert "0 runs now and 64 already" in again.output
+    assert "0 runs now: all 64 were already in" in again.output
     assert read_csv(out / "runs.csv") == rows
 
 

@@ -308,9 +308,11 @@ def reproduce(
     for line in fidelity(done.summary):
         console.print(f"- {line}")
     o = done.outcome
-    rate = f", {o.ran / o.wall_s:.1f} runs/s" if o.ran else ""
-    console.print(
-        f"{o.ran:,} runs now and {o.skipped:,} already in {settings.db}, {o.wall_s:.1f} s on "
-        f"{o.workers} workers{rate}"
-    )
+    if o.ran:
+        console.print(
+            f"{o.ran:,} runs now and {o.skipped:,} already in {settings.db}, {o.wall_s:.1f} s on "
+            f"{o.workers} workers, {o.ran / o.wall_s:.1f} runs/s"
+        )
+    else:
+        console.print(f"0 runs now: all {o.skipped:,} were already in {settings.db}")
     console.print("wrote " + ", ".join(str(p) for p in done.files))
