@@ -214,7 +214,7 @@ def run_command(
 
 
 #: ``--quick``: the same tables from this many worlds (about a minute on two cores).
-QUICK_ENVS = 10
+QUICK_ENVS = 40
 
 
 def _csv_list(text: str | None, name: str) -> tuple[str, ...] | None:
@@ -240,7 +240,7 @@ def _ratios(text: str | None) -> tuple[int, ...] | None:
 
 @app.command()
 def reproduce(
-    envs: Annotated[int | None, typer.Option(help="Worlds to generate [200; 10 with --quick].")] = None,
+    envs: Annotated[int | None, typer.Option(help="Worlds to generate [200; 40 with --quick].")] = None,
     ratios: Annotated[
         str | None, typer.Option(help="Unknown per known obstacles, percent, comma-separated [0,60,100,140].")
     ] = None,
@@ -263,7 +263,7 @@ def reproduce(
     config: Annotated[
         Path | None, typer.Option(help="A TOML file of these settings and of generator/run parameters.")
     ] = None,
-    quick: Annotated[bool, typer.Option(help="The same tables from 10 worlds: about a minute.")] = False,
+    quick: Annotated[bool, typer.Option(help="The same tables from 40 worlds: about a minute.")] = False,
     progress: Annotated[bool, typer.Option(help="Show the progress bar.")] = True,
 ) -> None:
     """Reproduce the paper's experiment: Tables I and II and Figure 2.
