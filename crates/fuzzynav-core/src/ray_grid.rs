@@ -12,10 +12,13 @@
 //! Exactness: cells only prune. Obstacles are listed in every cell their box, padded by
 //! [`PAD_M`], touches, so no rounding in the traversal can skip an obstacle the ray reaches;
 //! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
+//!
+//! Small worlds (at most [`BRUTE_MAX`] primitives: a room and a few obstacles) skip the grid:
+//! a ray tests every box, four at a time, which costs less than setting up the walk.
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::geometry::{fmax, fmin, ray_half_planes, Vec2};
+use crate::geometry::{fmax, fmin, Vec2};
 
 /// Padding of obstacle boxes when they are listed in cells, relative to the world's scale.
 pub const PAD_M: f64 = 1e-9;
@@ -26,6 +29,46 @@ const MAX_CELLS: usize = 1 << 22;
 /// Cells per obstacle the grid aims at (0.5 to 16 measured within noise of each other on the
 /// 200-obstacle benchmark; 1 was the fastest).
 const CELLS_PER_OBSTACLE: f64 = 1.0;
+
+/// Boxes tested together in a [`Chunk`].
+const LANES: usize = 4;
+
+/// Up to this many primitives, a ray tests every box, [`LANES`] at a time, rather than walk
+/// the grid: at 10 obstacles and the 4 walls that took 67 ns a ray against the walk's 92; at
+/// 50 (54 boxes) about 180 against 140, so the grid from there (the criterion bench's worlds).
+const BRUTE_MAX: usize = 32;
+
+/// Where the padding lanes of a [`Chunk`] put their (empty) box: far beyond any world
+/// ([`crate::world::MAX_COORDINATE_M`] is 1e6), so every ray's entry into it lies beyond its
+/// exit or is infinite. No NaN can arise: `inv` is never 0 and `FAR − origin` never 0.
+const FAR: f64 = 1e300;
+
+/// [`LANES`] primitives: their padded boxes in columns, and their indices (`u32::MAX` in
+/// padding lanes, whose box is the empty point at [`FAR`]).
+#[derive(Clone, Copy, Debug)]
+struct Chunk {
+    lo_x: [f64; LANES],
+    lo_y: [f64; LANES],
+    hi_x: [f64; LANES],
+    hi_y: [f64; LANES],
+    k: [u32; LANES],
+}
+
+impl Chunk {
+    /// Bit `lane` set when the ray enters that lane's box within `[0, best]`: [`box_entry`]'s
+    /// test, lane by lane in columns so that it vectorises.
+    #[inline(always)]
+    fn mask(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
+        let hit: [bool; LANES] = std::array::from_fn(|lane| {
+            let (tx1, tx2) = ((self.lo_x[lane] - origin[0]) * inv[0], (self.hi_x[lane] - origin[0]) * inv[0]);
+            let (ty1, ty2) = ((self.lo_y[lane] - origin[1]) * inv[1], (self.hi_y[lane] - origin[1]) * inv[1]);
+            let t_in = fmax(fmax(fmin(tx1, tx2), fmin(ty1, ty2)), 0.0);
+            let t_out = fmin(fmin(fmax(tx1, tx2), fmax(ty1, ty2)), best);
+            t_in <= t_out
+        });
+        hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
+    }
+}
 
 /// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
 #[derive(Clone, Copy, Debug)]
@@ -46,6 +89,8 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// Every primitive's box, in chunks, in build order, for grids of at most [`BRUTE_MAX`].
+    all: Vec<Chunk>,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
     ids: Vec<u32>,
     boxes: Vec<(Vec2, Vec2)>,
@@ -134,7 +179,32 @@ impl RayGrid {
             }
         }
         grid.starts = counts;
+        if n <= BRUTE_MAX {
+            grid.all = grid.chunked(&(0..n as u32).collect::<Vec<_>>());
+        }
         grid
+    }
+
+    /// The boxes of the primitives `list`, in chunks, in that order.
+    fn chunked(&self, list: &[u32]) -> Vec<Chunk> {
+        list.chunks(LANES)
+            .map(|part| {
+                let mut chunk = Chunk {
+                    lo_x: [FAR; LANES],
+                    lo_y: [FAR; LANES],
+                    hi_x: [FAR; LANES],
+                    hi_y: [FAR; LANES],
+                    k: [u32::MAX; LANES],
+                };
+                for (lane, &k) in part.iter().enumerate() {
+                    let (lo, hi) = self.boxes[k as usize];
+                    (chunk.lo_x[lane], chunk.lo_y[lane], chunk.hi_x[lane], chunk.hi_y[lane]) =
+                        (lo[0], lo[1], hi[0], hi[1]);
+                    chunk.k[lane] = k;
+                }
+                chunk
+            })
+            .collect()
     }
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
@@ -155,8 +225,24 @@ impl RayGrid {
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let (start, end) = self.spans[k];
-        let half_planes = self.edges[start as usize..end as usize].iter().map(|h| (h.p, h.n));
-        ray_half_planes(half_planes, origin, dir, best).unwrap_or(f64::INFINITY)
+        // `ray_half_planes` with selects in place of its branches on the sign of `den`, which
+        // follow the ray's direction and are no better than coin tosses to the predictor. The
+        // same quotients meet the same `fmax`/`fmin` in the same order: the same result.
+        let (mut t_enter, mut t_exit, mut outside) = (0.0_f64, best, false);
+        for h in &self.edges[start as usize..end as usize] {
+            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
+            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
+            let t = num / den;
+            let (enter, exit) = (fmax(t_enter, t), fmin(t_exit, t));
+            t_enter = if den < 0.0 { enter } else { t_enter };
+            t_exit = if den > 0.0 { exit } else { t_exit };
+            outside |= den == 0.0 && num < 0.0;
+        }
+        if t_enter <= t_exit && !outside {
+            t_enter
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The nearest hit of the unit ray `origin + t·dir`, `t ∈ [0, max_t]`, as
@@ -170,6 +256,26 @@ impl RayGrid {
         // they stay conservative and no 0·inf NaN can arise. The clip uses the true direction.
         let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
         let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
+        if self.ids.len() <= BRUTE_MAX {
+            // Each chunk's boxes against the nearest hit so far; the walls come first, so a
+            // ray that reaches one has its bound before the obstacles are tried.
+            let mut best = max_t;
+            let mut hit = u32::MAX;
+            for chunk in &self.all {
+                let mut mask = chunk.mask(origin, inv, best);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let k = chunk.k[lane];
+                    let t = self.clip(k as usize, origin, dir, best);
+                    if t < best || (t == best && hit == u32::MAX) {
+                        best = t;
+                        hit = k;
+                    }
+                }
+            }
+            return (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best));
+        }
         let t_start = box_entry(self.min, self.max, origin, inv, max_t);
         if t_start == f64::INFINITY {
             return None;
@@ -178,6 +284,8 @@ impl RayGrid {
         let (mut col, _, mut row, _) = self.cell_range(p, p);
         let step_col = inv[0] >= 0.0;
         let step_row = inv[1] >= 0.0;
+        let col_step = if step_col { 1 } else { usize::MAX };
+        let row_step = if step_row { 1 } else { usize::MAX };
         let mut best = max_t;
         let mut hit = u32::MAX;
         // The last two primitives clipped: an obstacle spanning several cells is clipped once.
@@ -204,34 +312,17 @@ impl RayGrid {
             let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
             let tx = (edge_x - origin[0]) * inv[0];
             let ty = (edge_y - origin[1]) * inv[1];
-            if tx <= ty {
-                if tx > best {
-                    break;
-                }
-                if step_col {
-                    col += 1;
-                    if col == self.cols {
-                        break;
-                    }
-                } else if col == 0 {
-                    break;
-                } else {
-                    col -= 1;
-                }
-            } else {
-                if ty > best {
-                    break;
-                }
-                if step_row {
-                    row += 1;
-                    if row == self.rows {
-                        break;
-                    }
-                } else if row == 0 {
-                    break;
-                } else {
-                    row -= 1;
-                }
+            // Step to the neighbour across the nearer edge with selects, not branches: which
+            // edge comes first follows no pattern the predictor could learn. A step off the
+            // grid's low side wraps to `usize::MAX`, off either side it fails the bounds test.
+            let across_col = tx <= ty;
+            if (if across_col { tx } else { ty }) > best {
+                break;
+            }
+            col = col.wrapping_add(if across_col { col_step } else { 0 });
+            row = row.wrapping_add(if across_col { 0 } else { row_step });
+            if col >= self.cols || row >= self.rows {
+                break;
             }
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
