@@ -286,6 +286,14 @@ impl RayGrid {
         let step_row = inv[1] >= 0.0;
         let col_step = if step_col { 1 } else { usize::MAX };
         let row_step = if step_row { 1 } else { usize::MAX };
+        // Where the ray leaves the first cell across a column and a row line, and how much
+        // farther each next line is (Amanatides & Woo). Summing the steps drifts by ulps of
+        // the world's size over a walk, far below the 1e-9 m padding of the boxes listed in
+        // the cells, so a cell seen a hair early or late cannot lose an obstacle.
+        let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
+        let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
+        let (mut tx, mut ty) = ((edge_x - origin[0]) * inv[0], (edge_y - origin[1]) * inv[1]);
+        let (dtx, dty) = (self.cell_m * inv[0].abs(), self.cell_m * inv[1].abs());
         let mut best = max_t;
         let mut hit = u32::MAX;
         // The last two primitives clipped: an obstacle spanning several cells is clipped once.
@@ -307,11 +315,6 @@ impl RayGrid {
                     hit = k;
                 }
             }
-            // Where the ray leaves this cell, recomputed from the cell index (no drift).
-            let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
-            let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
-            let tx = (edge_x - origin[0]) * inv[0];
-            let ty = (edge_y - origin[1]) * inv[1];
             // Step to the neighbour across the nearer edge with selects, not branches: which
             // edge comes first follows no pattern the predictor could learn. A step off the
             // grid's low side wraps to `usize::MAX`, off either side it fails the bounds test.
@@ -321,6 +324,8 @@ impl RayGrid {
             }
             col = col.wrapping_add(if across_col { col_step } else { 0 });
             row = row.wrapping_add(if across_col { 0 } else { row_step });
+            tx += if across_col { dtx } else { 0.0 };
+            ty += if across_col { 0.0 } else { dty };
             if col >= self.cols || row >= self.rows {
                 break;
             }
