@@ -13,8 +13,13 @@
 //! [`PAD_M`], touches, so no rounding in the traversal can skip an obstacle the ray reaches;
 //! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
 //!
-//! Small worlds (at most [`BRUTE_MAX`] primitives: a room and a few obstacles) skip the grid:
+//! Small worlds (at most `BRUTE_MAX` primitives: a room and a few obstacles) skip the grid:
 //! a ray tests every box, four at a time, which costs less than setting up the walk.
+//!
+//! Speed comes from keeping the processor's pipeline full more than from doing less work: a
+//! ray is a chain of dependent steps, so the clip and the cell step use selects where their
+//! branches would follow the ray's direction, and [`RayGrid::cast_rays`] prepares a batch of
+//! rays before tracing any, so that the set-up of one overlaps that of the next.
 
 use parry2d_f64::shape::ConvexPolygon;
 
@@ -33,9 +38,10 @@ const CELLS_PER_OBSTACLE: f64 = 1.0;
 /// Boxes tested together in a [`Chunk`].
 const LANES: usize = 4;
 
-/// Up to this many primitives, a ray tests every box, [`LANES`] at a time, rather than walk
-/// the grid: at 10 obstacles and the 4 walls that took 67 ns a ray against the walk's 92; at
-/// 50 (54 boxes) about 180 against 140, so the grid from there (the criterion bench's worlds).
+/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box,
+/// [`LANES`] at a time, rather than walk the grid: at 10 obstacles and the 4 walls that took
+/// 67 ns a ray against the walk's 92; at 50 (54 boxes) about 180 against 140, so the grid
+/// from there (the criterion bench's worlds, before batching).
 const BRUTE_MAX: usize = 32;
 
 /// Where the padding lanes of a [`Chunk`] put their (empty) box: far beyond any world
@@ -68,6 +74,27 @@ impl Chunk {
         });
         hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
     }
+}
+
+/// Rays prepared together by [`RayGrid::cast_rays`] before any is traced.
+const BATCH: usize = 32;
+
+/// A ray ready for [`RayGrid::trace`]: its direction's inverse and, for the grid walk, its
+/// first cell, the distances to that cell's exit lines and between lines.
+#[derive(Clone, Copy, Debug, Default)]
+struct Prepared {
+    origin: Vec2,
+    dir: Vec2,
+    inv: Vec2,
+    max_t: f64,
+    misses_grid: bool,
+    /// For grids of at most [`BRUTE_MAX`] primitives: bit `k` set when the ray enters box `k`.
+    boxes_entered: u32,
+    cell: [usize; 2],
+    first: (u32, u32),
+    step: [usize; 2],
+    t_edge: [f64; 2],
+    dt_edge: [f64; 2],
 }
 
 /// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
@@ -252,55 +279,104 @@ impl RayGrid {
         if self.ids.is_empty() {
             return None;
         }
+        self.trace(&self.prepare(origin, dir, max_t))
+    }
+
+    /// [`RayGrid::cast_ray`] for each origin and direction angle: `out[i]` the distance of the
+    /// nearest hit of ray `i`, `max_t` when it hits nothing. The lengths must match (the
+    /// shortest is used otherwise). Same results as one `cast_ray` per ray with the direction
+    /// `[cos, sin]` of the angle.
+    ///
+    /// Rays go `BATCH` (32) at a time: first all their directions and starting cells, then their
+    /// walks. The set-up, a chain of dependent divisions, conversions and loads that is the
+    /// same for every ray, thus runs for independent rays back to back, where the processor
+    /// overlaps them, instead of each one waiting behind the previous ray's last branch.
+    pub fn cast_rays(&self, origins: &[Vec2], angles_rad: &[f64], max_t: f64, out: &mut [f64]) {
+        if self.ids.is_empty() {
+            out.iter_mut().for_each(|slot| *slot = max_t);
+            return;
+        }
+        let mut prepared = [Prepared::default(); BATCH];
+        for ((origins, angles), out) in origins.chunks(BATCH).zip(angles_rad.chunks(BATCH)).zip(out.chunks_mut(BATCH)) {
+            for ((slot, &origin), &angle) in prepared.iter_mut().zip(origins).zip(angles) {
+                let (s, c) = angle.sin_cos();
+                *slot = self.prepare(origin, [c, s], max_t);
+            }
+            for (ray, slot) in prepared.iter().zip(out.iter_mut()) {
+                *slot = self.trace(ray).map_or(max_t, |(_, t)| t);
+            }
+        }
+    }
+
+    /// What a ray's trace needs that does not depend on what it meets.
+    #[inline(always)]
+    fn prepare(&self, origin: Vec2, dir: Vec2, max_t: f64) -> Prepared {
         // A zero component becomes a tiny one of the same sign in the box and cell tests only:
         // they stay conservative and no 0·inf NaN can arise. The clip uses the true direction.
         let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
         let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
+        let mut ray = Prepared { origin, dir, inv, max_t, ..Prepared::default() };
         if self.ids.len() <= BRUTE_MAX {
-            // Each chunk's boxes against the nearest hit so far; the walls come first, so a
-            // ray that reaches one has its bound before the obstacles are tried.
-            let mut best = max_t;
-            let mut hit = u32::MAX;
-            for chunk in &self.all {
-                let mut mask = chunk.mask(origin, inv, best);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let k = chunk.k[lane];
-                    let t = self.clip(k as usize, origin, dir, best);
-                    if t < best || (t == best && hit == u32::MAX) {
-                        best = t;
-                        hit = k;
-                    }
-                }
-            }
-            return (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best));
+            ray.boxes_entered =
+                self.all.iter().enumerate().fold(0, |m, (i, chunk)| m | chunk.mask(origin, inv, max_t) << (LANES * i));
+            return ray;
         }
         let t_start = box_entry(self.min, self.max, origin, inv, max_t);
-        if t_start == f64::INFINITY {
-            return None;
-        }
+        ray.misses_grid = t_start == f64::INFINITY;
+        // For a ray that misses the grid `p` is NaN or infinite; `cell_range` still gives
+        // cells in range, and they are never visited.
         let p = [origin[0] + t_start * dir[0], origin[1] + t_start * dir[1]];
-        let (mut col, _, mut row, _) = self.cell_range(p, p);
+        let (col, _, row, _) = self.cell_range(p, p);
         let step_col = inv[0] >= 0.0;
         let step_row = inv[1] >= 0.0;
-        let col_step = if step_col { 1 } else { usize::MAX };
-        let row_step = if step_row { 1 } else { usize::MAX };
         // Where the ray leaves the first cell across a column and a row line, and how much
         // farther each next line is (Amanatides & Woo). Summing the steps drifts by ulps of
         // the world's size over a walk, far below the 1e-9 m padding of the boxes listed in
         // the cells, so a cell seen a hair early or late cannot lose an obstacle.
         let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
         let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
-        let (mut tx, mut ty) = ((edge_x - origin[0]) * inv[0], (edge_y - origin[1]) * inv[1]);
-        let (dtx, dty) = (self.cell_m * inv[0].abs(), self.cell_m * inv[1].abs());
+        ray.cell = [col, row];
+        let cell = row * self.cols + col;
+        ray.first = (self.starts[cell], self.starts[cell + 1]);
+        ray.step = [if step_col { 1 } else { usize::MAX }, if step_row { 1 } else { usize::MAX }];
+        ray.t_edge = [(edge_x - origin[0]) * inv[0], (edge_y - origin[1]) * inv[1]];
+        ray.dt_edge = [self.cell_m * inv[0].abs(), self.cell_m * inv[1].abs()];
+        ray
+    }
+
+    /// The nearest hit of a prepared ray (of a non-empty grid).
+    #[inline(always)]
+    fn trace(&self, ray: &Prepared) -> Option<(usize, f64)> {
+        let Prepared { origin, dir, inv, max_t, .. } = *ray;
+        if self.ids.len() <= BRUTE_MAX {
+            // The boxes the ray enters within `max_t`, found in `prepare`, in build order.
+            let mut best = max_t;
+            let mut hit = u32::MAX;
+            let mut mask = ray.boxes_entered;
+            while mask != 0 {
+                let bit = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let k = bit as u32;
+                let t = self.clip(bit, origin, dir, best);
+                if t < best || (t == best && hit == u32::MAX) {
+                    best = t;
+                    hit = k;
+                }
+            }
+            return (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best));
+        }
+        if ray.misses_grid {
+            return None;
+        }
+        let ([mut col, mut row], [col_step, row_step]) = (ray.cell, ray.step);
+        let ([mut tx, mut ty], [dtx, dty]) = (ray.t_edge, ray.dt_edge);
         let mut best = max_t;
         let mut hit = u32::MAX;
         // The last two primitives clipped: an obstacle spanning several cells is clipped once.
         let mut recent = [u32::MAX; 2];
+        let mut list = ray.first;
         loop {
-            let cell = row * self.cols + col;
-            for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
+            for &k in &self.items[list.0 as usize..list.1 as usize] {
                 if k == recent[0] || k == recent[1] {
                     continue;
                 }
@@ -329,6 +405,8 @@ impl RayGrid {
             if col >= self.cols || row >= self.rows {
                 break;
             }
+            let cell = row * self.cols + col;
+            list = (self.starts[cell], self.starts[cell + 1]);
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
     }
@@ -429,6 +507,26 @@ mod tests {
                     .fold(f64::INFINITY, |acc, (t, _)| acc.min(t));
                 let got = grid.cast_ray(o, d, 20.0).map_or(f64::INFINITY, |h| h.1);
                 assert_eq!(got, expect, "n {n}, ray {i} from {o:?} dir {d:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn batches_equal_single_rays() {
+        let mut rng = Rng::new(5);
+        for (n, extent) in [(0, 5.0), (7, 10.0), (300, 50.0)] {
+            let polys = random_world(&mut rng, n, extent);
+            let grid = RayGrid::build(polys.iter().enumerate());
+            // Not a multiple of the batch size; some origins outside the grid, some inside boxes.
+            let origins: Vec<Vec2> =
+                (0..1001).map(|_| [rng.uniform(-5.0, extent + 5.0), rng.uniform(-5.0, extent + 5.0)]).collect();
+            let angles: Vec<f64> = (0..1001).map(|_| rng.uniform(-4.0, 4.0)).collect();
+            let mut out = vec![f64::NAN; origins.len()];
+            grid.cast_rays(&origins, &angles, 20.0, &mut out);
+            for ((&o, &a), &got) in origins.iter().zip(&angles).zip(&out) {
+                let (s, c) = a.sin_cos();
+                let expect = grid.cast_ray(o, [c, s], 20.0).map_or(20.0, |h| h.1);
+                assert_eq!(got.to_bits(), expect.to_bits(), "n {n}, ray from {o:?} at {a}");
             }
         }
     }

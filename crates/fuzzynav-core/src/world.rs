@@ -239,10 +239,8 @@ impl World {
         if let Some(i) = angles_rad.iter().position(|a| !a.is_finite()) {
             return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
         }
-        for ((o, &a), slot) in origins.iter().zip(angles_rad).zip(out.iter_mut()) {
-            let (s, c) = a.sin_cos();
-            *slot = self.cast_ray_unchecked(*o, [c, s], max_range_m, known_only);
-        }
+        // One `cast_ray_unchecked` per ray with direction `[cos, sin]`, batched by the grid.
+        self.grid(known_only).cast_rays(origins, angles_rad, max_range_m, out);
         Ok(())
     }
 
