@@ -215,23 +215,9 @@ impl Nomad200 {
                 })
                 .collect()
         };
-        // The nearest hit over a cone, from `start` (the range already known: the cone's axis
-        // ray, or the maximum): each ray need only search up to the nearest hit so far. Ray
-        // directions are the axis rotated by each offset's (sin, cos), computed once per cone.
-        // A ray on the axis (offset exactly 0) is skipped when `start` already is its range.
         let cone_offsets = |cone: f64, rays: usize| -> Vec<(f64, (f64, f64))> {
             ray_offsets(cone, rays).map(|off| (off, off.sin_cos())).collect()
         };
-        let nearest =
-            |(axis, origin): ((f64, f64), [f64; 2]), offsets: &[(f64, (f64, f64))], start: f64, axis_done: bool| {
-                offsets.iter().fold(start, |nearest, &(off, turn)| {
-                    if off == 0.0 && axis_done {
-                        return nearest;
-                    }
-                    let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
-                    world.cast_ray_unchecked(origin, [c, s], nearest, known_only)
-                })
-            };
         let (sonar_offsets, ir_offsets) =
             (cone_offsets(self.sonar_cone_rad, self.sonar_rays), cone_offsets(self.ir_beam_rad, self.ir_rays));
         let has_axis = |cone: f64, rays: usize| ray_offsets(cone, rays).any(|off| off == 0.0);
@@ -241,25 +227,49 @@ impl Nomad200 {
         // bearing with an axis ray of its own reads min(that, IR range) from it: the nearest hit
         // within the shorter range is the same hit.
         let sonar_axis = has_axis(self.sonar_cone_rad, self.sonar_rays);
-        let axis_m: Vec<f64> = if sonar_axis {
-            sonar_ring
-                .iter()
-                .map(|&((s, c), origin)| world.cast_ray_unchecked(origin, [c, s], hi, known_only))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let mut axis_m = vec![hi; if sonar_axis { sonar_ring.len() } else { 0 }];
+        world.cast_many_unchecked(
+            sonar_ring.iter().map(|&((s, c), origin)| (origin, [c, s], hi)),
+            known_only,
+            &mut axis_m,
+        );
         let ir_shares_axis =
             sonar_axis && self.ir_count == self.sonar_count && has_axis(self.ir_beam_rad, self.ir_rays) && ir_max <= hi;
         let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(self.ir_count) };
+        // The nearest hit over each sensor's cone: the least of `start(i)` (the range already
+        // known: the axis ray's, or the maximum) and each ray's range cast up to it. A ray
+        // cast up to any bound reads min(nearest hit, bound), so this equals casting the
+        // rays one after another, each up to the nearest hit so far; but the rays of every
+        // sensor are independent and go to the world as one batch. Ray directions are the
+        // axis rotated by each offset's (sin, cos), computed once per cone; a ray on the axis
+        // (offset exactly 0) is skipped when `start` already is its range.
+        let nearest = |ring: &[((f64, f64), [f64; 2])],
+                       offsets: &[(f64, (f64, f64))],
+                       start: &dyn Fn(usize) -> f64,
+                       axis_done: bool|
+         -> Vec<f64> {
+            let offsets: Vec<(f64, (f64, f64))> =
+                offsets.iter().copied().filter(|&(off, _)| !(off == 0.0 && axis_done)).collect();
+            let per = offsets.len();
+            let mut ranges = vec![0.0; ring.len() * per];
+            let rays = ring.iter().enumerate().flat_map(|(i, &(axis, origin))| {
+                offsets.iter().map(move |&(off, turn)| {
+                    let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
+                    (origin, [c, s], start(i))
+                })
+            });
+            world.cast_many_unchecked(rays, known_only, &mut ranges);
+            (0..ring.len()).map(|i| ranges[i * per..(i + 1) * per].iter().fold(start(i), |a, &b| a.min(b))).collect()
+        };
+        let sonar_start = |i: usize| if sonar_axis { axis_m[i] } else { hi };
+        let ir_start = |i: usize| if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
+        let sonar_r = nearest(&sonar_ring, &sonar_offsets, &sonar_start, sonar_axis);
+        let ir_r = nearest(&ir_ring, &ir_offsets, &ir_start, ir_shares_axis);
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 
-        let sonar_m = sonar_ring
+        let sonar_m = sonar_r
             .iter()
-            .enumerate()
-            .map(|(i, &sensor)| {
-                let start = if sonar_axis { axis_m[i] } else { hi };
-                let r = nearest(sensor, &sonar_offsets, start, sonar_axis);
+            .map(|&r| {
                 let e = noise(self.sonar_noise_m + self.sonar_noise_per_m * r);
                 if r >= hi {
                     hi
@@ -268,12 +278,9 @@ impl Nomad200 {
                 }
             })
             .collect();
-        let ir_m = ir_ring
+        let ir_m = ir_r
             .iter()
-            .enumerate()
-            .map(|(i, &sensor)| {
-                let start = if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
-                let r = nearest(sensor, &ir_offsets, start, ir_shares_axis);
+            .map(|&r| {
                 let e = noise(self.ir_noise_m);
                 if r >= ir_max {
                     ir_max
@@ -309,6 +316,51 @@ mod tests {
         let mut w = World::new(10.0, 10.0).unwrap();
         w.add_box(6.0, 0.0, 7.0, 10.0, true).unwrap();
         w
+    }
+
+    #[test]
+    fn cones_equal_rays_cast_one_after_another() {
+        // The reference is the scan as it was before its rays were batched: each cone's rays
+        // cast in turn, each up to the nearest hit so far, with the same rotated directions.
+        let mut rng = Rng::new(9);
+        let mut w = World::new(20.0, 20.0).unwrap();
+        for _ in 0..120 {
+            let (x, y) = (rng.uniform(0.0, 19.0), rng.uniform(0.0, 19.0));
+            w.add_box(x, y, x + rng.uniform(0.1, 1.0), y + rng.uniform(0.1, 1.0), rng.uniform(0.0, 1.0) < 0.7).unwrap();
+        }
+        for robot in [Nomad200::default(), Nomad200 { sonar_rays: 4, ir_rays: 1, ..Nomad200::default() }] {
+            for _ in 0..300 {
+                let pose = [rng.uniform(0.0, 20.0), rng.uniform(0.0, 20.0), rng.uniform(-7.0, 7.0)];
+                for known_only in [false, true] {
+                    let got = robot.predict_ranges(&w, pose, known_only).unwrap();
+                    let (st, ct) = pose[2].sin_cos();
+                    let rotate = |(s, c): (f64, f64), (sb, cb): (f64, f64)| (s * cb + c * sb, c * cb - s * sb);
+                    let reference = |n: usize, cone: f64, rays: usize, max: f64| -> Vec<f64> {
+                        (0..n)
+                            .map(|i| {
+                                let (s, c) = rotate((st, ct), (TAU * i as f64 / n as f64).sin_cos());
+                                let r = robot.sensor_ring_radius_m;
+                                let origin = [pose[0] + r * c, pose[1] + r * s];
+                                ray_offsets(cone, rays).fold(max, |nearest, off| {
+                                    let (s, c) = if off == 0.0 { (s, c) } else { rotate((s, c), off.sin_cos()) };
+                                    w.cast_ray_unchecked(origin, [c, s], nearest, known_only)
+                                })
+                            })
+                            .collect()
+                    };
+                    let sonar =
+                        reference(robot.sonar_count, robot.sonar_cone_rad, robot.sonar_rays, robot.sonar_max_range_m);
+                    let ir = reference(robot.ir_count, robot.ir_beam_rad, robot.ir_rays, robot.ir_max_range_m);
+                    let saturate = |r: f64, lo: f64, hi: f64| if r >= hi { hi } else { r.clamp(lo, hi) };
+                    for (g, r) in got.sonar_m.iter().zip(&sonar) {
+                        assert_eq!(*g, saturate(*r, robot.sonar_min_range_m, robot.sonar_max_range_m), "{pose:?}");
+                    }
+                    for (g, r) in got.ir_m.iter().zip(&ir) {
+                        assert_eq!(*g, saturate(*r, 0.0, robot.ir_max_range_m), "{pose:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -308,6 +308,25 @@ impl RayGrid {
         }
     }
 
+    /// [`RayGrid::cast_ray`] for each `(origin, unit direction, max_t)` of `rays`, batched as
+    /// in [`RayGrid::cast_rays`]: `out[i]` the distance of the nearest hit of ray `i`, its
+    /// `max_t` when it hits nothing. Rays beyond `out.len()` are not cast.
+    pub fn cast_many(&self, rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>, out: &mut [f64]) {
+        let mut rays = rays.into_iter();
+        let mut prepared = [Prepared::default(); BATCH];
+        for out in out.chunks_mut(BATCH) {
+            let mut n = 0;
+            for (slot, (origin, dir, max_t)) in prepared.iter_mut().zip(out.iter()).map(|(p, _)| p).zip(&mut rays) {
+                *slot = self.prepare(origin, dir, max_t);
+                n += 1;
+            }
+            for (ray, slot) in prepared[..n].iter().zip(out.iter_mut()) {
+                // An empty grid takes the all-boxes path, with no box: no hit.
+                *slot = self.trace(ray).map_or(ray.max_t, |(_, t)| t);
+            }
+        }
+    }
+
     /// What a ray's trace needs that does not depend on what it meets.
     #[inline(always)]
     fn prepare(&self, origin: Vec2, dir: Vec2, max_t: f64) -> Prepared {

@@ -198,6 +198,18 @@ impl World {
         self.grid(known_only).cast_ray(origin, dir, max_range_m).map_or(max_range_m, |(_, t)| t)
     }
 
+    /// [`World::cast_ray_unchecked`] for each `(origin, unit direction, max_range_m)` of
+    /// `rays`, into `out` (rays beyond `out.len()` are not cast). Faster than one call per ray
+    /// when the rays do not depend on each other's results: they are prepared in batches.
+    pub fn cast_many_unchecked(
+        &self,
+        rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>,
+        known_only: bool,
+        out: &mut [f64],
+    ) {
+        self.grid(known_only).cast_many(rays, out);
+    }
+
     /// Casts one ray per origin: `out[i]` is the distance from `origins[i]` in direction
     /// `angles_rad[i]` to the nearest obstacle, `max_range_m` when nothing is hit, 0 for an
     /// origin inside an obstacle.
