@@ -31,9 +31,11 @@ pub const PAD_M: f64 = 1e-9;
 /// Upper bound on the number of cells.
 const MAX_CELLS: usize = 1 << 22;
 
-/// Cells per obstacle the grid aims at (0.5 to 16 measured within noise of each other on the
-/// 200-obstacle benchmark; 1 was the fastest).
-const CELLS_PER_OBSTACLE: f64 = 1.0;
+/// Cells per obstacle the grid aims at. With the branchy walk, 0.5 to 16 measured within noise
+/// of each other on the 200-obstacle benchmark and 1 was the fastest; with the branch-free,
+/// batched one (100,000 rays, three runs each), 0.5 beat 1 by 2-6 % at 50 and 200 obstacles,
+/// 0.25 was no better and 2 or 4 were slower.
+const CELLS_PER_OBSTACLE: f64 = 0.5;
 
 /// Boxes tested together in a [`Chunk`].
 const LANES: usize = 4;
