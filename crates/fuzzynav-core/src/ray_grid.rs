@@ -63,16 +63,12 @@ struct Chunk {
 }
 
 impl Chunk {
-    /// Bit `lane` set when the ray enters that lane's box within `[0, best]`: [`box_entry`]'s
-    /// test, lane by lane in columns so that it vectorises.
+    /// Bit `lane` set when the ray enters that lane's box within `[0, best]` ([`box_hit`]).
     #[inline(always)]
     fn mask(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
         let hit: [bool; LANES] = std::array::from_fn(|lane| {
-            let (tx1, tx2) = ((self.lo_x[lane] - origin[0]) * inv[0], (self.hi_x[lane] - origin[0]) * inv[0]);
-            let (ty1, ty2) = ((self.lo_y[lane] - origin[1]) * inv[1], (self.hi_y[lane] - origin[1]) * inv[1]);
-            let t_in = fmax(fmax(fmin(tx1, tx2), fmin(ty1, ty2)), 0.0);
-            let t_out = fmin(fmin(fmax(tx1, tx2), fmax(ty1, ty2)), best);
-            t_in <= t_out
+            let lo = [self.lo_x[lane], self.lo_y[lane]];
+            box_hit(lo, [self.hi_x[lane], self.hi_y[lane]], origin, inv, best)
         });
         hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
     }
@@ -125,6 +121,18 @@ pub struct RayGrid {
     boxes: Vec<(Vec2, Vec2)>,
     spans: Vec<(u32, u32)>,
     edges: Vec<HalfPlane>,
+}
+
+/// Whether the ray enters the box `[min, max]` within `[0, best]`: [`box_entry`]'s test
+/// without the select of its result, one compare and branch fewer per listed primitive
+/// (50 obstacles, three runs: 97 -> 89-94 ns a ray; 10 and 200 within noise).
+#[inline(always)]
+fn box_hit(min: Vec2, max: Vec2, origin: Vec2, inv: Vec2, best: f64) -> bool {
+    let (tx1, tx2) = ((min[0] - origin[0]) * inv[0], (max[0] - origin[0]) * inv[0]);
+    let (ty1, ty2) = ((min[1] - origin[1]) * inv[1], (max[1] - origin[1]) * inv[1]);
+    let t_in = fmax(fmax(fmin(tx1, tx2), fmin(ty1, ty2)), 0.0);
+    let t_out = fmin(fmin(fmax(tx1, tx2), fmax(ty1, ty2)), best);
+    t_in <= t_out
 }
 
 /// Entry distance of the ray into the box `[min, max]` within `[0, best]`, or infinity.
@@ -402,7 +410,7 @@ impl RayGrid {
                     continue;
                 }
                 let (lo, hi) = self.boxes[k as usize];
-                if box_entry(lo, hi, origin, inv, best) == f64::INFINITY {
+                if !box_hit(lo, hi, origin, inv, best) {
                     continue;
                 }
                 recent = [k, recent[0]];
