@@ -12,10 +12,18 @@
 //! Exactness: cells only prune. Obstacles are listed in every cell their box, padded by
 //! [`PAD_M`], touches, so no rounding in the traversal can skip an obstacle the ray reaches;
 //! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
+//!
+//! Small worlds (at most `BRUTE_MAX` primitives: a room and a few obstacles) skip the grid:
+//! a ray tests every box, four at a time, which costs less than setting up the walk.
+//!
+//! Speed comes from keeping the processor's pipeline full more than from doing less work: a
+//! ray is a chain of dependent steps, so the clip and the cell step use selects where their
+//! branches would follow the ray's direction, and [`RayGrid::cast_rays`] prepares a batch of
+//! rays before tracing any, so that the set-up of one overlaps that of the next.
 
 use parry2d_f64::shape::ConvexPolygon;
 
-use crate::geometry::{fmax, fmin, ray_half_planes, Vec2};
+use crate::geometry::{fmax, fmin, Vec2};
 
 /// Padding of obstacle boxes when they are listed in cells, relative to the world's scale.
 pub const PAD_M: f64 = 1e-9;
@@ -23,9 +31,69 @@ pub const PAD_M: f64 = 1e-9;
 /// Upper bound on the number of cells.
 const MAX_CELLS: usize = 1 << 22;
 
-/// Cells per obstacle the grid aims at (0.5 to 16 measured within noise of each other on the
-/// 200-obstacle benchmark; 1 was the fastest).
-const CELLS_PER_OBSTACLE: f64 = 1.0;
+/// Cells per obstacle the grid aims at. With the branchy walk, 0.5 to 16 measured within noise
+/// of each other on the 200-obstacle benchmark and 1 was the fastest; with the branch-free,
+/// batched one (100,000 rays, three runs each), 0.5 beat 1 by 2-6 % at 50 and 200 obstacles,
+/// 0.25 was no better and 2 or 4 were slower.
+const CELLS_PER_OBSTACLE: f64 = 0.5;
+
+/// Boxes tested together in a [`Chunk`].
+const LANES: usize = 4;
+
+/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box,
+/// [`LANES`] at a time, rather than walk the grid: at 10 obstacles and the 4 walls that took
+/// 67 ns a ray against the walk's 92; at 50 (54 boxes) about 180 against 140, so the grid
+/// from there (the criterion bench's worlds, before batching).
+const BRUTE_MAX: usize = 32;
+
+/// Where the padding lanes of a [`Chunk`] put their (empty) box: far beyond any world
+/// ([`crate::world::MAX_COORDINATE_M`] is 1e6), so every ray's entry into it lies beyond its
+/// exit or is infinite. No NaN can arise: `inv` is never 0 and `FAR − origin` never 0.
+const FAR: f64 = 1e300;
+
+/// [`LANES`] primitives: their padded boxes in columns, and their indices (`u32::MAX` in
+/// padding lanes, whose box is the empty point at [`FAR`]).
+#[derive(Clone, Copy, Debug)]
+struct Chunk {
+    lo_x: [f64; LANES],
+    lo_y: [f64; LANES],
+    hi_x: [f64; LANES],
+    hi_y: [f64; LANES],
+    k: [u32; LANES],
+}
+
+impl Chunk {
+    /// Bit `lane` set when the ray enters that lane's box within `[0, best]` ([`box_hit`]).
+    #[inline(always)]
+    fn mask(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
+        let hit: [bool; LANES] = std::array::from_fn(|lane| {
+            let lo = [self.lo_x[lane], self.lo_y[lane]];
+            box_hit(lo, [self.hi_x[lane], self.hi_y[lane]], origin, inv, best)
+        });
+        hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
+    }
+}
+
+/// Rays prepared together by [`RayGrid::cast_rays`] before any is traced.
+const BATCH: usize = 32;
+
+/// A ray ready for [`RayGrid::trace`]: its direction's inverse and, for the grid walk, its
+/// first cell, the distances to that cell's exit lines and between lines.
+#[derive(Clone, Copy, Debug, Default)]
+struct Prepared {
+    origin: Vec2,
+    dir: Vec2,
+    inv: Vec2,
+    max_t: f64,
+    misses_grid: bool,
+    /// For grids of at most [`BRUTE_MAX`] primitives: bit `k` set when the ray enters box `k`.
+    boxes_entered: u32,
+    cell: [usize; 2],
+    first: (u32, u32),
+    step: [usize; 2],
+    t_edge: [f64; 2],
+    dt_edge: [f64; 2],
+}
 
 /// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
 #[derive(Clone, Copy, Debug)]
@@ -46,11 +114,25 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// Every primitive's box, in chunks, in build order, for grids of at most [`BRUTE_MAX`].
+    all: Vec<Chunk>,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
     ids: Vec<u32>,
     boxes: Vec<(Vec2, Vec2)>,
     spans: Vec<(u32, u32)>,
     edges: Vec<HalfPlane>,
+}
+
+/// Whether the ray enters the box `[min, max]` within `[0, best]`: [`box_entry`]'s test
+/// without the select of its result, one compare and branch fewer per listed primitive
+/// (50 obstacles, three runs: 97 -> 89-94 ns a ray; 10 and 200 within noise).
+#[inline(always)]
+fn box_hit(min: Vec2, max: Vec2, origin: Vec2, inv: Vec2, best: f64) -> bool {
+    let (tx1, tx2) = ((min[0] - origin[0]) * inv[0], (max[0] - origin[0]) * inv[0]);
+    let (ty1, ty2) = ((min[1] - origin[1]) * inv[1], (max[1] - origin[1]) * inv[1]);
+    let t_in = fmax(fmax(fmin(tx1, tx2), fmin(ty1, ty2)), 0.0);
+    let t_out = fmin(fmin(fmax(tx1, tx2), fmax(ty1, ty2)), best);
+    t_in <= t_out
 }
 
 /// Entry distance of the ray into the box `[min, max]` within `[0, best]`, or infinity.
@@ -134,7 +216,32 @@ impl RayGrid {
             }
         }
         grid.starts = counts;
+        if n <= BRUTE_MAX {
+            grid.all = grid.chunked(&(0..n as u32).collect::<Vec<_>>());
+        }
         grid
+    }
+
+    /// The boxes of the primitives `list`, in chunks, in that order.
+    fn chunked(&self, list: &[u32]) -> Vec<Chunk> {
+        list.chunks(LANES)
+            .map(|part| {
+                let mut chunk = Chunk {
+                    lo_x: [FAR; LANES],
+                    lo_y: [FAR; LANES],
+                    hi_x: [FAR; LANES],
+                    hi_y: [FAR; LANES],
+                    k: [u32::MAX; LANES],
+                };
+                for (lane, &k) in part.iter().enumerate() {
+                    let (lo, hi) = self.boxes[k as usize];
+                    (chunk.lo_x[lane], chunk.lo_y[lane], chunk.hi_x[lane], chunk.hi_y[lane]) =
+                        (lo[0], lo[1], hi[0], hi[1]);
+                    chunk.k[lane] = k;
+                }
+                chunk
+            })
+            .collect()
     }
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
@@ -155,8 +262,24 @@ impl RayGrid {
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let (start, end) = self.spans[k];
-        let half_planes = self.edges[start as usize..end as usize].iter().map(|h| (h.p, h.n));
-        ray_half_planes(half_planes, origin, dir, best).unwrap_or(f64::INFINITY)
+        // `ray_half_planes` with selects in place of its branches on the sign of `den`, which
+        // follow the ray's direction and are no better than coin tosses to the predictor. The
+        // same quotients meet the same `fmax`/`fmin` in the same order: the same result.
+        let (mut t_enter, mut t_exit, mut outside) = (0.0_f64, best, false);
+        for h in &self.edges[start as usize..end as usize] {
+            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
+            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
+            let t = num / den;
+            let (enter, exit) = (fmax(t_enter, t), fmin(t_exit, t));
+            t_enter = if den < 0.0 { enter } else { t_enter };
+            t_exit = if den > 0.0 { exit } else { t_exit };
+            outside |= den == 0.0 && num < 0.0;
+        }
+        if t_enter <= t_exit && !outside {
+            t_enter
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The nearest hit of the unit ray `origin + t·dir`, `t ∈ [0, max_t]`, as
@@ -166,30 +289,128 @@ impl RayGrid {
         if self.ids.is_empty() {
             return None;
         }
+        self.trace(&self.prepare(origin, dir, max_t))
+    }
+
+    /// [`RayGrid::cast_ray`] for each origin and direction angle: `out[i]` the distance of the
+    /// nearest hit of ray `i`, `max_t` when it hits nothing. The lengths must match (the
+    /// shortest is used otherwise). Same results as one `cast_ray` per ray with the direction
+    /// `[cos, sin]` of the angle.
+    ///
+    /// Rays go `BATCH` (32) at a time: first all their directions and starting cells, then their
+    /// walks. The set-up, a chain of dependent divisions, conversions and loads that is the
+    /// same for every ray, thus runs for independent rays back to back, where the processor
+    /// overlaps them, instead of each one waiting behind the previous ray's last branch.
+    pub fn cast_rays(&self, origins: &[Vec2], angles_rad: &[f64], max_t: f64, out: &mut [f64]) {
+        if self.ids.is_empty() {
+            out.iter_mut().for_each(|slot| *slot = max_t);
+            return;
+        }
+        let mut prepared = [Prepared::default(); BATCH];
+        for ((origins, angles), out) in origins.chunks(BATCH).zip(angles_rad.chunks(BATCH)).zip(out.chunks_mut(BATCH)) {
+            for ((slot, &origin), &angle) in prepared.iter_mut().zip(origins).zip(angles) {
+                let (s, c) = angle.sin_cos();
+                *slot = self.prepare(origin, [c, s], max_t);
+            }
+            for (ray, slot) in prepared.iter().zip(out.iter_mut()) {
+                *slot = self.trace(ray).map_or(max_t, |(_, t)| t);
+            }
+        }
+    }
+
+    /// [`RayGrid::cast_ray`] for each `(origin, unit direction, max_t)` of `rays`, batched as
+    /// in [`RayGrid::cast_rays`]: `out[i]` the distance of the nearest hit of ray `i`, its
+    /// `max_t` when it hits nothing. Rays beyond `out.len()` are not cast.
+    pub fn cast_many(&self, rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>, out: &mut [f64]) {
+        let mut rays = rays.into_iter();
+        let mut prepared = [Prepared::default(); BATCH];
+        for out in out.chunks_mut(BATCH) {
+            let mut n = 0;
+            for (slot, (origin, dir, max_t)) in prepared.iter_mut().zip(out.iter()).map(|(p, _)| p).zip(&mut rays) {
+                *slot = self.prepare(origin, dir, max_t);
+                n += 1;
+            }
+            for (ray, slot) in prepared[..n].iter().zip(out.iter_mut()) {
+                // An empty grid takes the all-boxes path, with no box: no hit.
+                *slot = self.trace(ray).map_or(ray.max_t, |(_, t)| t);
+            }
+        }
+    }
+
+    /// What a ray's trace needs that does not depend on what it meets.
+    #[inline(always)]
+    fn prepare(&self, origin: Vec2, dir: Vec2, max_t: f64) -> Prepared {
         // A zero component becomes a tiny one of the same sign in the box and cell tests only:
         // they stay conservative and no 0·inf NaN can arise. The clip uses the true direction.
         let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
         let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
-        let t_start = box_entry(self.min, self.max, origin, inv, max_t);
-        if t_start == f64::INFINITY {
-            return None;
+        let mut ray = Prepared { origin, dir, inv, max_t, ..Prepared::default() };
+        if self.ids.len() <= BRUTE_MAX {
+            ray.boxes_entered =
+                self.all.iter().enumerate().fold(0, |m, (i, chunk)| m | chunk.mask(origin, inv, max_t) << (LANES * i));
+            return ray;
         }
+        let t_start = box_entry(self.min, self.max, origin, inv, max_t);
+        ray.misses_grid = t_start == f64::INFINITY;
+        // For a ray that misses the grid `p` is NaN or infinite; `cell_range` still gives
+        // cells in range, and they are never visited.
         let p = [origin[0] + t_start * dir[0], origin[1] + t_start * dir[1]];
-        let (mut col, _, mut row, _) = self.cell_range(p, p);
+        let (col, _, row, _) = self.cell_range(p, p);
         let step_col = inv[0] >= 0.0;
         let step_row = inv[1] >= 0.0;
+        // Where the ray leaves the first cell across a column and a row line, and how much
+        // farther each next line is (Amanatides & Woo). Summing the steps drifts by ulps of
+        // the world's size over a walk, far below the 1e-9 m padding of the boxes listed in
+        // the cells, so a cell seen a hair early or late cannot lose an obstacle.
+        let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
+        let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
+        ray.cell = [col, row];
+        let cell = row * self.cols + col;
+        ray.first = (self.starts[cell], self.starts[cell + 1]);
+        ray.step = [if step_col { 1 } else { usize::MAX }, if step_row { 1 } else { usize::MAX }];
+        ray.t_edge = [(edge_x - origin[0]) * inv[0], (edge_y - origin[1]) * inv[1]];
+        ray.dt_edge = [self.cell_m * inv[0].abs(), self.cell_m * inv[1].abs()];
+        ray
+    }
+
+    /// The nearest hit of a prepared ray (of a non-empty grid).
+    #[inline(always)]
+    fn trace(&self, ray: &Prepared) -> Option<(usize, f64)> {
+        let Prepared { origin, dir, inv, max_t, .. } = *ray;
+        if self.ids.len() <= BRUTE_MAX {
+            // The boxes the ray enters within `max_t`, found in `prepare`, in build order.
+            let mut best = max_t;
+            let mut hit = u32::MAX;
+            let mut mask = ray.boxes_entered;
+            while mask != 0 {
+                let bit = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let k = bit as u32;
+                let t = self.clip(bit, origin, dir, best);
+                if t < best || (t == best && hit == u32::MAX) {
+                    best = t;
+                    hit = k;
+                }
+            }
+            return (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best));
+        }
+        if ray.misses_grid {
+            return None;
+        }
+        let ([mut col, mut row], [col_step, row_step]) = (ray.cell, ray.step);
+        let ([mut tx, mut ty], [dtx, dty]) = (ray.t_edge, ray.dt_edge);
         let mut best = max_t;
         let mut hit = u32::MAX;
         // The last two primitives clipped: an obstacle spanning several cells is clipped once.
         let mut recent = [u32::MAX; 2];
+        let mut list = ray.first;
         loop {
-            let cell = row * self.cols + col;
-            for &k in &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
+            for &k in &self.items[list.0 as usize..list.1 as usize] {
                 if k == recent[0] || k == recent[1] {
                     continue;
                 }
                 let (lo, hi) = self.boxes[k as usize];
-                if box_entry(lo, hi, origin, inv, best) == f64::INFINITY {
+                if !box_hit(lo, hi, origin, inv, best) {
                     continue;
                 }
                 recent = [k, recent[0]];
@@ -199,40 +420,22 @@ impl RayGrid {
                     hit = k;
                 }
             }
-            // Where the ray leaves this cell, recomputed from the cell index (no drift).
-            let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
-            let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
-            let tx = (edge_x - origin[0]) * inv[0];
-            let ty = (edge_y - origin[1]) * inv[1];
-            if tx <= ty {
-                if tx > best {
-                    break;
-                }
-                if step_col {
-                    col += 1;
-                    if col == self.cols {
-                        break;
-                    }
-                } else if col == 0 {
-                    break;
-                } else {
-                    col -= 1;
-                }
-            } else {
-                if ty > best {
-                    break;
-                }
-                if step_row {
-                    row += 1;
-                    if row == self.rows {
-                        break;
-                    }
-                } else if row == 0 {
-                    break;
-                } else {
-                    row -= 1;
-                }
+            // Step to the neighbour across the nearer edge with selects, not branches: which
+            // edge comes first follows no pattern the predictor could learn. A step off the
+            // grid's low side wraps to `usize::MAX`, off either side it fails the bounds test.
+            let across_col = tx <= ty;
+            if (if across_col { tx } else { ty }) > best {
+                break;
             }
+            col = col.wrapping_add(if across_col { col_step } else { 0 });
+            row = row.wrapping_add(if across_col { 0 } else { row_step });
+            tx += if across_col { dtx } else { 0.0 };
+            ty += if across_col { 0.0 } else { dty };
+            if col >= self.cols || row >= self.rows {
+                break;
+            }
+            let cell = row * self.cols + col;
+            list = (self.starts[cell], self.starts[cell + 1]);
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
     }
@@ -333,6 +536,26 @@ mod tests {
                     .fold(f64::INFINITY, |acc, (t, _)| acc.min(t));
                 let got = grid.cast_ray(o, d, 20.0).map_or(f64::INFINITY, |h| h.1);
                 assert_eq!(got, expect, "n {n}, ray {i} from {o:?} dir {d:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn batches_equal_single_rays() {
+        let mut rng = Rng::new(5);
+        for (n, extent) in [(0, 5.0), (7, 10.0), (300, 50.0)] {
+            let polys = random_world(&mut rng, n, extent);
+            let grid = RayGrid::build(polys.iter().enumerate());
+            // Not a multiple of the batch size; some origins outside the grid, some inside boxes.
+            let origins: Vec<Vec2> =
+                (0..1001).map(|_| [rng.uniform(-5.0, extent + 5.0), rng.uniform(-5.0, extent + 5.0)]).collect();
+            let angles: Vec<f64> = (0..1001).map(|_| rng.uniform(-4.0, 4.0)).collect();
+            let mut out = vec![f64::NAN; origins.len()];
+            grid.cast_rays(&origins, &angles, 20.0, &mut out);
+            for ((&o, &a), &got) in origins.iter().zip(&angles).zip(&out) {
+                let (s, c) = a.sin_cos();
+                let expect = grid.cast_ray(o, [c, s], 20.0).map_or(20.0, |h| h.1);
+                assert_eq!(got.to_bits(), expect.to_bits(), "n {n}, ray from {o:?} at {a}");
             }
         }
     }
