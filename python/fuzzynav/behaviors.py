@@ -104,6 +104,16 @@ class NavigationState:
     #: How far the body can sweep along its heading before touching a sensed return.
     clear_ahead_m: float = math.inf
     replanned_at_s: float = -math.inf
+    # ``subgoals_xy`` as Python floats, rebuilt when the plan array is replaced: indexing a
+    # numpy row each cycle cost more than the rest of the subgoal logic.
+    _plan_of: NDArray[np.float64] | None = field(default=None, repr=False)
+    _plan: list[tuple[float, float]] = field(default_factory=list, repr=False)
+
+    def _subgoals(self) -> list[tuple[float, float]]:
+        if self._plan_of is not self.subgoals_xy:
+            self._plan = [(float(x), float(y)) for x, y in self.subgoals_xy.tolist()]
+            self._plan_of = self.subgoals_xy
+        return self._plan
 
     @property
     def scan(self) -> Scan:
@@ -113,17 +123,19 @@ class NavigationState:
     @property
     def subgoal_xy(self) -> tuple[float, float]:
         """The subgoal being tracked (the goal once the plan is used up)."""
-        if self.subgoal_index < len(self.subgoals_xy):
-            x, y = self.subgoals_xy[self.subgoal_index]
-            return (float(x), float(y))
+        plan = self._subgoals()
+        if self.subgoal_index < len(plan):
+            return plan[self.subgoal_index]
         return self.goal_xy
 
     def advance_subgoal(self) -> None:
         """Moves on past every subgoal within the tolerance of the belief (not past the last)."""
         x, y, _ = self.sim.believed
-        while self.subgoal_index < len(self.subgoals_xy) - 1:
-            sx, sy = self.subgoals_xy[self.subgoal_index]
-            if math.hypot(sx - x, sy - y) > self.params.subgoal_tolerance_m:
+        plan = self._subgoals()
+        tolerance = self.params.subgoal_tolerance_m
+        while self.subgoal_index < len(plan) - 1:
+            sx, sy = plan[self.subgoal_index]
+            if math.hypot(sx - x, sy - y) > tolerance:
                 break
             self.subgoal_index += 1
 
@@ -147,7 +159,8 @@ def heading_command(nav: NavigationState, heading_rad: float, speed_fraction: fl
     _, _, theta = nav.sim.believed
     error = wrap_angle(heading_rad - theta)
     robot = nav.robot
-    omega = max(-robot.max_turn_rate_radps, min(robot.max_turn_rate_radps, p.heading_gain * error))
+    turn_limit = robot.max_turn_rate_radps
+    omega = max(-turn_limit, min(turn_limit, p.heading_gain * error))
     if nav.sim.in_contact:
         # Stopped against something: back off slowly while turning, or it would push forever.
         return Command(-0.1, omega)

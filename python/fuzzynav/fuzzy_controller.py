@@ -128,6 +128,8 @@ def run_fuzzy(
     gx, gy = scenario.goal_xy
     reason = "timeout"
     blocked_since_s: float | None = None
+    dwell_s = p.arrival_dwell_s
+    stop_at_belief = dwell_s < math.inf
     while True:
         tx, ty, _ = sim.truth
         if math.hypot(tx - gx, ty - gy) <= nav_p.goal_tolerance_m:
@@ -136,39 +138,42 @@ def run_fuzzy(
         clock_s = sim.clock_s
         if clock_s >= p.time_limit_s:
             break
-        if recorder.stopped_off_goal(scenario.goal_xy, nav_p.goal_tolerance_m, p.arrival_dwell_s):
+        if stop_at_belief and recorder.stopped_off_goal(scenario.goal_xy, nav_p.goal_tolerance_m, dwell_s):
             reason = "stopped-off-goal"
             break
         # 1. Sensors: the scan of the last step, into the VFH grid.
         scan = sim.scan
+        sonar_m, ir_m = scan.sonar_m, scan.ir_m
         believed = sim.believed
-        nav.vfh.update(believed, scan.sonar_m, scan.ir_m)
+        nav.vfh.update(believed, sonar_m, ir_m)
         # 2-3. The subgoal and the five inputs.
         nav.advance_subgoal()
         subgoal = nav.subgoal_xy
         inputs = controller_inputs(
             believed,
-            scan.sonar_m,
-            scan.ir_m,
+            sonar_m,
+            ir_m,
             subgoal,
             scenario.world,
             clock_s,
             nav.localized_at_s,
             robot=body,
         )
-        nav.clear_ahead_m = inputs.clear_ahead_m
+        clear_ahead_m = nav.clear_ahead_m = inputs.clear_ahead_m
+        values = inputs.values
         # 4. The rules decide, LO and RP masked within their refractory times.
-        x = inputs.values if by_values else {k: v for k, v in inputs.as_dict().items() if k in engine.inputs}
+        x = values if by_values else {k: v for k, v in inputs.as_dict().items() if k in engine.inputs}
         evaluation = engine.evaluate(x)
         name = terms[evaluation.decision]
-        masked = set()
-        if inputs.tl_s < p.lo_refractory_s:
-            masked.add("LO")
-        if clock_s - nav.replanned_at_s < p.rp_refractory_s:
-            masked.add("RP")
-        if name in masked:
-            name = _decide(evaluation.term_degrees, terms, frozenset(masked))
-        if name == "PT" and inputs.clear_ahead_m <= nav_p.stop_margin_m and not sim.in_contact:
+        if name == "LO" or name == "RP":
+            masked = set()
+            if inputs.tl_s < p.lo_refractory_s:
+                masked.add("LO")
+            if clock_s - nav.replanned_at_s < p.rp_refractory_s:
+                masked.add("RP")
+            if name in masked:
+                name = _decide(evaluation.term_degrees, terms, frozenset(masked))
+        if name == "PT" and clear_ahead_m <= nav_p.stop_margin_m and not sim.in_contact:
             # PT cannot advance: its way ahead is blocked within the stopping margin. PA's
             # sweep is 3 cm narrower than this guard's, so at a grazing corner PA can read
             # "free" while PT stands still forever; after pt_blocked_s of that, OA steers.
@@ -182,7 +187,7 @@ def run_fuzzy(
         sim.step(command.v_mps, command.omega_radps, command.dt_s or nav_p.cycle_s)
         if name == "LO":
             Localization.finish(nav)
-        recorder.record(name, subgoal, inputs.values)
+        recorder.record(name, subgoal, values)
     return recorder.result("fuzzy", seed, reason, scenario.goal_xy, tuple(nav.plans_xy))
 
 

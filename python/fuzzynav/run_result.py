@@ -19,6 +19,7 @@ __all__ = ["BEHAVIORS", "RunRecorder", "RunResult", "Trace"]
 #: output order), then the Bug baselines' states (``fuzzynav.bug``; GO_TO_LEAVE_POINT is Bug1's
 #: way back along the boundary to the point nearest the goal).
 BEHAVIORS: tuple[str, ...] = ("PT", "RP", "LO", "OA", "MOVE_TO_GOAL", "FOLLOW_BOUNDARY", "GO_TO_LEAVE_POINT")
+_BEHAVIOR_INDEX = {name: i for i, name in enumerate(BEHAVIORS)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +95,6 @@ class RunRecorder:
     believed_arrival_s: float | None = None
     rows: list[tuple[float, ...]] = field(default_factory=list)
     chosen: list[int] = field(default_factory=list)
-    counts: Counter[str] = field(default_factory=Counter)
 
     def record(
         self,
@@ -104,8 +104,7 @@ class RunRecorder:
     ) -> None:
         """One row after the cycle's step: ``behavior`` ran toward ``subgoal_xy``."""
         sim = self.sim
-        self.counts[behavior] += 1
-        self.chosen.append(BEHAVIORS.index(behavior))
+        self.chosen.append(_BEHAVIOR_INDEX[behavior])
         self.rows.append((sim.clock_s, *sim.truth, *sim.believed, *inputs, *subgoal_xy))
 
     def stopped_off_goal(self, goal_xy: tuple[float, float], tolerance_m: float, dwell_s: float) -> bool:
@@ -122,6 +121,11 @@ class RunRecorder:
         if self.believed_arrival_s is None:
             self.believed_arrival_s = self.sim.clock_s
         return self.sim.clock_s - self.believed_arrival_s >= dwell_s
+
+    def counts(self) -> dict[str, int]:
+        """Cycles per behavior, in the order each first ran."""
+        tally = Counter(self.chosen)
+        return {BEHAVIORS[i]: tally[i] for i in dict.fromkeys(self.chosen)}
 
     def result(
         self,
@@ -154,7 +158,7 @@ class RunRecorder:
             collisions=sim.collisions,
             final_error_m=math.hypot(tx - bx, ty - by),
             goal_distance_m=math.hypot(tx - goal_xy[0], ty - goal_xy[1]),
-            behavior_counts=dict(self.counts),
+            behavior_counts=self.counts(),
             plans_xy=plans_xy,
             trace=trace,
         )
