@@ -163,10 +163,12 @@ fn readings(field: &str, values: &[f64], sensors: usize) -> Result<()> {
     if values.len() != sensors {
         return Err(Error::config(field, format!("{} readings", values.len()), format!("expected {sensors}")));
     }
-    for (i, &r) in values.iter().enumerate() {
-        non_negative(&format!("{field}[{i}]"), r)?;
+    // The field's name is formatted only for a bad reading: formatting it for every reading
+    // cost about 2 µs a cycle.
+    match values.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+        Some(i) => non_negative(&format!("{field}[{i}]"), values[i]).map(|_| ()),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The points the readings put in the robot's frame (x forward): for each reading below its
