@@ -3,6 +3,7 @@ against a Dask LocalCluster and 1 worker against 2, bit for bit; the config, the
 the tables."""
 
 import csv
+import io
 import math
 import os
 import signal
@@ -25,6 +26,7 @@ from fuzzynav.results_db import ResultsDb, RunRow
 from fuzzynav.run import CONTROLLERS
 from fuzzynav.statistics import bootstrap_mean_ci
 from fuzzynav.tables import CONTROLLER_LABELS, fidelity, summarize, tables_markdown
+from rich.console import Console
 from typer.testing import CliRunner
 
 SMALL_TOML = """
@@ -355,3 +357,33 @@ def test_fidelity_reads_the_papers_structure_from_the_cells() -> None:
     markdown = tables_markdown(summarize(rows, list(paper_like), [0, 140], seed=0), rows, title="t")
     assert markdown.count("\n| Bug1 |") == 3
     assert "| fuzzy | 20 | 1 |" in markdown  # one timeout among the fuzzy controller's 20 runs
+
+
+def test_the_cli_sends_runs_to_a_dask_scheduler(
+    tmp_path: Path, pool_rows: list[RunRow], dask_address: str
+) -> None:
+    small_config(tmp_path, "cli-dask")  # writes cli-dask.toml
+    out = tmp_path / "out"
+    args = ["reproduce", "--config", str(tmp_path / "cli-dask.toml"), "--scheduler", dask_address]
+    args += ["--db", str(tmp_path / "d.sqlite"), "--out", str(out), "--no-progress"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert f"{len(pool_rows)} runs now" in result.output
+    rows = read_csv(out / "runs.csv")
+    assert [(int(r["world_seed"]), int(r["ratio_percent"]), r["controller"]) for r in rows] == [
+        r.key[:3] for r in pool_rows
+    ]
+    assert [float(r["time_s"]) for r in rows] == [r.time_s for r in pool_rows]
+
+
+def test_the_progress_bar_shows_runs_rate_eta_and_failures(tmp_path: Path) -> None:
+    config = small_config(tmp_path, "bar", controllers=("bug2-left",), ratios_percent=(0,), envs=2, workers=1)
+    buffer = io.StringIO()
+    console = Console(file=buffer, force_terminal=True, width=140)
+    outcome = sweep(config, console=console)
+    text = buffer.getvalue()
+    assert outcome.ran == 2
+    assert "2/2" in text
+    assert "runs/s" in text
+    assert "ETA" in text
+    assert f"failures {sum(not r.success for r in outcome.rows)}" in text
