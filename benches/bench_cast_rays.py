@@ -50,18 +50,17 @@ os.environ["VECLIB_MAXIMUM_THREADS"] = "1"
 os.environ["RAYON_NUM_THREADS"] = "1"
 
 import argparse
-import gc
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import shapely
-from bench_support import DisagreementError, arena, machine, verdict, write_json
+from bench_support import DisagreementError, arena, best_of, machine, verdict, write_json
 from fuzzynav import Nomad200, Rng, World
 from numpy.typing import NDArray
 from rich.console import Console
@@ -262,23 +261,6 @@ class NumpyScan:
 
 
 # --- timing and checks -------------------------------------------------------------------------
-
-
-def best_of(work: Callable[[], object], repeats: int) -> float:
-    """Seconds of the fastest of ``repeats`` calls of ``work`` after one warm-up call."""
-    work()
-    best = math.inf
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        for _ in range(repeats):
-            start = time.perf_counter()
-            work()
-            best = min(best, time.perf_counter() - start)
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-    return best
 
 
 def check_rays(what: str, origins: F64, angles: F64, ours: F64, theirs: F64) -> float:

@@ -61,13 +61,12 @@ os.environ["VECLIB_MAXIMUM_THREADS"] = "1"
 os.environ["MPLBACKEND"] = "Agg"
 
 import argparse
-import gc
 import json
 import math
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
@@ -78,7 +77,7 @@ import matplotlib
 matplotlib.use("Agg")  # before IR-SIM imports pyplot
 
 import numpy as np
-from bench_support import DisagreementError, arena, machine, verdict, write_json
+from bench_support import DisagreementError, arena, best_of, machine, verdict, write_json
 from fuzzynav import Nomad200, Rng, Simulator, World
 from rich.console import Console
 from rich.table import Table
@@ -289,23 +288,6 @@ def check_free_motion() -> dict[str, float]:
 
 
 # --- timing ----------------------------------------------------------------------------------------
-
-
-def best_of(work: Callable[[], object], repeats: int) -> float:
-    """Seconds of the fastest of ``repeats`` calls of ``work``, after one warm-up call."""
-    work()
-    best = math.inf
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        for _ in range(repeats):
-            start = time.perf_counter()
-            work()
-            best = min(best, time.perf_counter() - start)
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-    return best
 
 
 def run(cfg: Settings, log: Console) -> dict[str, Any]:

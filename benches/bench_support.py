@@ -1,5 +1,5 @@
 """What the side-by-side benchmark scripts share: the arena of the Rust benches, the machine
-description, the PASS/MISS verdict and the atomic JSON write.
+description, the PASS/MISS verdict, the best-of timer and the atomic JSON write.
 
 Each script sets the single-thread environment variables before importing anything that loads
 numpy, then imports this module.
@@ -7,16 +7,19 @@ numpy, then imports this module.
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
 import platform
-import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import fuzzynav
 from fuzzynav import Rng, World
+from fuzzynav.atomic_write import write_text_atomically
 
 
 class DisagreementError(Exception):
@@ -69,15 +72,27 @@ def machine(**versions: str) -> dict[str, Any]:
 
 
 def write_json(path: Path, payload: dict[str, Any]) -> None:
-    """Writes ``payload`` to ``path`` atomically (temp file in the same directory + os.replace)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    """Writes ``payload`` to ``path`` atomically (``fuzzynav.atomic_write``)."""
+    write_text_atomically(path, json.dumps(payload, indent=2) + "\n")
+
+
+def best_of(work: Callable[[], object], repeats: int, before: Callable[[], object] | None = None) -> float:
+    """Seconds of the fastest of ``repeats`` calls of ``work`` after one warm-up call, each call
+    after an untimed ``before`` (if given), with the garbage collector off while timing."""
+    if before:
+        before()
+    work()
+    best = math.inf
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(payload, f, indent=2)
-            f.write("\n")
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        for _ in range(repeats):
+            if before:
+                before()
+            start = time.perf_counter()
+            work()
+            best = min(best, time.perf_counter() - start)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    return best

@@ -45,7 +45,6 @@ os.environ["NUMEXPR_NUM_THREADS"] = "1"
 os.environ["VECLIB_MAXIMUM_THREADS"] = "1"
 
 import argparse
-import gc
 import math
 import sys
 import time
@@ -55,7 +54,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from bench_support import DisagreementError, arena, machine, write_json
+from bench_support import DisagreementError, arena, best_of, machine, write_json
 from fuzzynav import GridMap, Nomad200, Rng, Scan, Steering, Vfh, World
 from numpy.typing import NDArray
 from rich.console import Console
@@ -386,27 +385,6 @@ def check_cycle(
     if not (same and close) and not near_threshold:
         raise DisagreementError(f"cycle {i}, pose {pose!r}: fuzzynav {ours!r} vs peer {theirs!r}")
     return diff
-
-
-def best_of(work: Callable[[], object], repeats: int, before: Callable[[], object] | None = None) -> float:
-    """Seconds of the fastest of ``repeats`` calls of ``work``, each after an untimed ``before``."""
-    if before:
-        before()
-    work()
-    best = math.inf
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        for _ in range(repeats):
-            if before:
-                before()
-            start = time.perf_counter()
-            work()
-            best = min(best, time.perf_counter() - start)
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-    return best
 
 
 def run(cfg: Settings, log: Console) -> dict[str, Any]:
