@@ -159,18 +159,16 @@ class ResultsDb:
 
     def rows(self, keys: Iterable[RunKey]) -> list[RunRow]:
         """The stored rows of ``keys``, in the order given (keys not stored are left out)."""
-        query = (
-            f"SELECT {', '.join(_COLUMNS)} FROM runs "
-            "WHERE world_seed=? AND ratio_percent=? AND controller=? AND params_hash=?"
-        )
-        out = []
-        for key in keys:
-            found = self._db.execute(query, key).fetchone()
-            if found is not None:
-                values = list(found)
-                values[4] = bool(values[4])
-                out.append(RunRow(*values))
-        return out
+        wanted = list(keys)
+        hashes = sorted({key[3] for key in wanted})
+        query = f"SELECT {', '.join(_COLUMNS)} FROM runs WHERE params_hash IN ({','.join('?' * len(hashes))})"
+        stored = {}
+        for values in self._db.execute(query, hashes):
+            fields_ = dict(zip(_COLUMNS, values, strict=True))
+            fields_["success"] = bool(fields_["success"])
+            row = RunRow(**fields_)
+            stored[row.key] = row
+        return [stored[key] for key in wanted if key in stored]
 
     def count(self) -> int:
         """How many runs the file holds, under any parameters."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from rich.table import Table
@@ -32,16 +32,19 @@ __all__ = [
     "tables_markdown",
 ]
 
+#: A table of the paper's: a figure by controller and ratio in percent.
+PaperTable = Mapping[str, Mapping[int, float]]
+
 #: The paper's Table I (mean time to goal, s) by controller and ratio in percent. Its fuzzy row
 #: is lost in the OCR; the text says the fuzzy controller is "about 25 % to three times" better.
-PAPER_TIME_S: Mapping[str, Mapping[int, float]] = {
+PAPER_TIME_S: PaperTable = {
     "bug1": {0: 512.0, 60: 553.0, 100: 602.0, 140: 650.0},
     "bug2-right": {0: 277.0, 60: 327.0, 100: 361.0, 140: 363.0},
     "bug2-left": {0: 227.0, 60: 262.0, 100: 305.0, 140: 297.0},
 }
 
 #: The paper's Table II (the fuzzy controller's failure rate, %) by ratio in percent.
-PAPER_FAILURE_PERCENT: Mapping[str, Mapping[int, float]] = {"fuzzy": {0: 0.0, 60: 1.8, 100: 1.7, 140: 7.9}}
+PAPER_FAILURE_PERCENT: PaperTable = {"fuzzy": {0: 0.0, 60: 1.8, 100: 1.7, 140: 7.9}}
 
 #: How the tables name the controllers.
 CONTROLLER_LABELS: Mapping[str, str] = {
@@ -129,47 +132,55 @@ def _ci(interval: tuple[float, float], digits: int = 0) -> str:
     return "—" if math.isnan(lo) else f"{lo:,.{digits}f} to {hi:,.{digits}f}"
 
 
-def _paper(table: Mapping[str, Mapping[int, float]], controller: str, ratio: int, digits: int = 0) -> str:
+def _paper(table: PaperTable, controller: str, ratio: int, digits: int = 0) -> str:
     value = table.get(controller, {}).get(ratio)
     return "—" if value is None else f"{value:,.{digits}f}"
 
 
-def table_i_rows(summary: Summary) -> tuple[list[str], list[list[str]]]:
-    """Table I as a header and rows of text: per ratio, ours (n), 95 % CI and the paper's."""
+def _ratio_table(
+    summary: Summary,
+    ours: str,
+    ours_text: Callable[[Cell], str],
+    ci: Callable[[Cell], str],
+    paper: PaperTable,
+    paper_digits: int,
+) -> tuple[list[str], list[list[str]]]:
+    """A table of three columns per ratio (ours, its 95 % CI, the paper's), a row per controller."""
     header = ["controller"]
     for ratio in summary.ratios_percent:
-        header += [f"{ratio} % mean s (n)", f"{ratio} % 95 % CI", f"{ratio} % paper"]
+        header += [f"{ratio} % {ours}", f"{ratio} % 95 % CI", f"{ratio} % paper"]
     body = []
     for controller in summary.controllers:
         line = [CONTROLLER_LABELS[controller]]
         for ratio in summary.ratios_percent:
             c = summary.cell(controller, ratio)
-            line += [
-                f"{_num(c.mean_time_s)} ({c.successes})",
-                _ci(c.time_ci_s),
-                _paper(PAPER_TIME_S, controller, ratio),
-            ]
+            line += [ours_text(c), ci(c), _paper(paper, controller, ratio, paper_digits)]
         body.append(line)
     return header, body
+
+
+def table_i_rows(summary: Summary) -> tuple[list[str], list[list[str]]]:
+    """Table I as a header and rows of text: per ratio, ours (n), 95 % CI and the paper's."""
+    return _ratio_table(
+        summary,
+        "mean s (n)",
+        lambda c: f"{_num(c.mean_time_s)} ({c.successes})",
+        lambda c: _ci(c.time_ci_s),
+        PAPER_TIME_S,
+        0,
+    )
 
 
 def table_ii_rows(summary: Summary) -> tuple[list[str], list[list[str]]]:
     """Table II as a header and rows of text: per ratio, our failure rate, 95 % CI, the paper's."""
-    header = ["controller"]
-    for ratio in summary.ratios_percent:
-        header += [f"{ratio} % failed", f"{ratio} % 95 % CI", f"{ratio} % paper"]
-    body = []
-    for controller in summary.controllers:
-        line = [CONTROLLER_LABELS[controller]]
-        for ratio in summary.ratios_percent:
-            c = summary.cell(controller, ratio)
-            line += [
-                f"{_num(c.failure_percent, 1)} % of {c.runs}",
-                _ci(c.failure_ci_percent, 1),
-                _paper(PAPER_FAILURE_PERCENT, controller, ratio, 1),
-            ]
-        body.append(line)
-    return header, body
+    return _ratio_table(
+        summary,
+        "failed",
+        lambda c: f"{_num(c.failure_percent, 1)} % of {c.runs}",
+        lambda c: _ci(c.failure_ci_percent, 1),
+        PAPER_FAILURE_PERCENT,
+        1,
+    )
 
 
 def fidelity(summary: Summary) -> list[str]:
