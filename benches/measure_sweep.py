@@ -7,12 +7,14 @@
 Starts the sweep in its own session with a fresh database and output directory, samples every
 process of the session (the parent, the forkserver and its workers) from /proc every 0.1 s and
 prints the wall time, runs/s and the peak of the summed resident memory (and of the largest
-single process). Linux only.
+single process), then each controller's share of the workers' CPU time from ``sweep.json``.
+Linux only.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -74,12 +76,30 @@ def main() -> None:
         out = args.extra[args.extra.index("--out") + 1] if "--out" in args.extra else f"{tmp}/out"
         with open(Path(out) / "runs.csv") as f:
             runs = sum(1 for _ in f) - 1
+        cost = json.loads((Path(out) / "sweep.json").read_text())["per_controller"]
     rate = runs / wall_s
     print(f"runs {runs}, wall {wall_s:.1f} s, {rate:.1f} runs/s (process start and output files included)")
     print(
         f"peak resident memory: {peak_sum / 1024:.0f} MiB summed over the session's processes, "
         f"{peak_one / 1024:.0f} MiB the largest one"
     )
+    columns = ["controller", "CPU s", "simulated s per run", "µs per 0.25 s cycle", "LO calls", "RP calls"]
+    print("| " + " | ".join([*columns, "timeouts (CPU s)"]) + " |")
+    print("|---|---|---|---|---|---|---|")
+    for name, c in sorted(cost.items(), key=lambda item: -item[1]["cpu_s"]):
+        cells = [name, f"{c['cpu_s']:.0f}", f"{c['simulated_s_per_run']:.0f}", f"{c['us_per_cycle']:.0f}"]
+        print(
+            "| "
+            + " | ".join(
+                [
+                    *cells,
+                    str(c["lo_calls"]),
+                    str(c["rp_calls"]),
+                    f"{c['timeout_runs']} ({c['timeout_cpu_s']:.0f})",
+                ]
+            )
+            + " |"
+        )
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ the tables."""
 
 import csv
 import io
+import json
 import math
 import os
 import signal
@@ -108,6 +109,17 @@ def test_cli_envs_4_end_to_end(tmp_path: Path) -> None:
             failed = 100.0 * sum(r["success"] == "0" for r in mine) / len(mine)
             assert failure_row[1 + 3 * k] == f"{failed:,.1f} % of 4"
     assert "## Fidelity" in table
+
+    # sweep.json's cost breakdown adds up to the CSV's runs and cycles.
+    cost = json.loads((out / "sweep.json").read_text())["per_controller"]
+    count_columns = [c for c in CSV_COLUMNS if c.startswith("n_")]
+    for controller in CONTROLLERS:
+        mine = [r for r in rows if r["controller"] == controller]
+        assert cost[controller]["runs"] == len(mine) == 16
+        assert cost[controller]["cycles"] == sum(int(r[c]) for r in mine for c in count_columns)
+        assert cost[controller]["lo_calls"] == sum(int(r["n_lo"]) for r in mine)
+        assert cost[controller]["timeout_runs"] == sum(r["reason"] == "timeout" for r in mine)
+        assert cost[controller]["cpu_s"] > 0.0
 
     # Run again: everything is in the database already.
     again = CliRunner().invoke(app, args)

@@ -21,7 +21,7 @@ from fuzzynav.atomic_write import write_text_atomically
 from fuzzynav.experiment import SweepOutcome, scenario_of, sweep
 from fuzzynav.experiment_config import ExperimentConfig
 from fuzzynav.plotting import plot_mean_times, plot_runs
-from fuzzynav.results_db import RunRow
+from fuzzynav.results_db import COUNT_COLUMNS, RunRow
 from fuzzynav.run import run
 from fuzzynav.tables import CONTROLLER_LABELS, Summary, summarize, tables_markdown
 
@@ -99,6 +99,28 @@ def _title(config: ExperimentConfig) -> str:
     return f"fuzzynav reproduce: {config.envs} worlds x ratios {ratios}, seed {config.seed}"
 
 
+def _cost(controller: str, rows: list[RunRow]) -> dict[str, float | int]:
+    """Where a controller's share of the workers' time went.
+
+    CPU, simulated time, cycles, and the calls of the behaviors that stand the robot still for
+    a costly computation (LO's matching, RP's planning).
+    """
+    mine = [r for r in rows if r.controller == controller]
+    cycles = sum(sum(getattr(r, c) for c in COUNT_COLUMNS) for r in mine)
+    cpu_s = sum(r.wall_s for r in mine)
+    return {
+        "runs": len(mine),
+        "cpu_s": round(cpu_s, 3),
+        "simulated_s_per_run": round(sum(r.time_s for r in mine) / max(len(mine), 1), 1),
+        "cycles": cycles,
+        "us_per_cycle": round(1e6 * cpu_s / max(cycles, 1), 1),
+        "lo_calls": sum(r.n_lo for r in mine),
+        "rp_calls": sum(r.n_rp for r in mine),
+        "timeout_runs": sum(r.reason == "timeout" for r in mine),
+        "timeout_cpu_s": round(sum(r.wall_s for r in mine if r.reason == "timeout"), 3),
+    }
+
+
 def _sweep_json(config: ExperimentConfig, outcome: SweepOutcome) -> str:
     report = {
         "envs": config.envs,
@@ -112,6 +134,7 @@ def _sweep_json(config: ExperimentConfig, outcome: SweepOutcome) -> str:
         "wall_s": round(outcome.wall_s, 3),
         "runs_per_s": round(outcome.ran / outcome.wall_s, 3) if outcome.ran else None,
         "worker_run_s": round(sum(r.wall_s for r in outcome.rows), 3),
+        "per_controller": {c: _cost(c, outcome.rows) for c in config.controllers},
         "params": {c: config.effective_params(c) for c in config.controllers},
         "params_hash": {c: config.params_hash(c) for c in config.controllers},
     }
