@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from fuzzynav import ConfigError, GridMap, Plan, PlanningError, World, plan
+from fuzzynav import ConfigError, GridMap, Plan, PlanningError, World, plan, plan_from_first
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
@@ -234,6 +234,51 @@ def test_dilation_is_an_exact_disk_and_monotone(
     assert a.origin == grid.origin
     assert a.cell_m == grid.cell_m
 
+
+
+@settings(max_examples=100, deadline=None)
+@given(box_worlds(), st.lists(st.tuples(st.floats(-0.5, 8.5), st.floats(-0.5, 6.5)), min_size=1, max_size=8))
+def test_plan_from_first_equals_plan_on_each_start_in_turn(
+    case: tuple[World, tuple[float, float], tuple[float, float]], more_starts: list[tuple[float, float]]
+) -> None:
+    world, start, goal = case
+    grid = world.rasterize(0.1)
+    starts = [start, *more_starts]
+    sensed = np.zeros(grid.occupied.shape, dtype=bool)
+    sensed[::7, ::5] = True
+    for mask in (None, sensed):
+        expected: tuple[int, Plan] | None = None
+        for i, s in enumerate(starts):
+            try:
+                expected = (i, plan(grid, s, goal, NOMAD_RADIUS_M, sensed=mask))
+                break
+            except PlanningError:
+                continue
+        if expected is None:
+            with pytest.raises(PlanningError):
+                plan_from_first(grid, starts, goal, NOMAD_RADIUS_M, sensed=mask)
+            continue
+        index, got = plan_from_first(grid, np.array(starts), goal, NOMAD_RADIUS_M, sensed=mask)
+        assert index == expected[0]
+        for name in ("path_xy", "path_cells", "subgoals_xy", "potential", "c_space"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(expected[1], name), err_msg=name)
+        assert got.length_m == expected[1].length_m
+
+
+def test_plan_from_first_skips_blocked_starts_and_names_bad_input(gap_grid: GridMap) -> None:
+    index, result = plan_from_first(gap_grid, [(5.0, 5.0), (-1.0, 1.0), (1.0, 1.0)], (9.0, 9.0), NOMAD_RADIUS_M)
+    assert index == 2
+    check_plan(gap_grid, result, (1.0, 1.0), (9.0, 9.0))
+    with pytest.raises(PlanningError, match=r"^starts_xy: none of the 2 starts"):
+        plan_from_first(gap_grid, [(5.0, 5.0), (-1.0, 1.0)], (9.0, 9.0), NOMAD_RADIUS_M)
+    with pytest.raises(PlanningError, match=r"^goal: .* is in an obstacle"):
+        plan_from_first(gap_grid, [(1.0, 1.0)], (5.0, 5.0), NOMAD_RADIUS_M)
+    with pytest.raises(ConfigError, match=r"^starts_xy\b"):
+        plan_from_first(gap_grid, np.zeros((0, 2)), (9.0, 9.0), NOMAD_RADIUS_M)
+    with pytest.raises(ConfigError, match=r"^starts_xy\[1\]\.y"):
+        plan_from_first(gap_grid, [(1.0, 1.0), (2.0, math.nan)], (9.0, 9.0), NOMAD_RADIUS_M)
+    with pytest.raises(ConfigError, match=r"^starts_xy\b"):
+        plan_from_first(gap_grid, [(1.0, 1.0, 1.0)], (9.0, 9.0), NOMAD_RADIUS_M)
 
 # --- errors -------------------------------------------------------------------------------------
 

@@ -29,6 +29,7 @@ from fuzzynav._fuzzynav import (
     controller_inputs,
     nf1,
     plan,
+    plan_from_first,
 )
 from fuzzynav.run import run
 from fuzzynav.run_result import RunResult, Trace
@@ -61,5 +62,6 @@ __all__ = [
     "controller_inputs",
     "nf1",
     "plan",
+    "plan_from_first",
     "run",
 ]

@@ -326,6 +326,16 @@ def plan(
     sensed: ArrayLike | None = None,
     unknown_is_occupied: bool = True,
 ) -> Plan: ...
+def plan_from_first(
+    grid: GridMap,
+    starts_xy: ArrayLike,
+    goal_xy: ArrayLike,
+    robot_radius_m: float,
+    margin_m: float = 0.05,
+    *,
+    sensed: ArrayLike | None = None,
+    unknown_is_occupied: bool = True,
+) -> tuple[int, Plan]: ...
 
 @final
 class Evaluation:

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzynav._fuzzynav import GridMap, Nomad200, PlanningError, Scan, Simulator, Vfh, plan
+from fuzzynav._fuzzynav import GridMap, Nomad200, PlanningError, Scan, Simulator, Vfh, plan_from_first
 
 if TYPE_CHECKING:
     from fuzzynav._fuzzynav import Localizer
@@ -235,13 +235,12 @@ class Replanning:
             for a in np.linspace(0.0, math.tau, 16, endpoint=False)
         ]
         for mask in (sensed, None):
-            for start in starts:
-                try:
-                    found = plan(nav.known_grid, start, nav.goal_xy, radius, margin, sensed=mask)
-                except PlanningError:
-                    continue
-                subgoals = np.array(found.subgoals_xy)
-                return subgoals if start == (x, y) else np.vstack([start, subgoals])
+            try:
+                index, found = plan_from_first(nav.known_grid, starts, nav.goal_xy, radius, margin, sensed=mask)
+            except PlanningError:
+                continue
+            subgoals = np.array(found.subgoals_xy)
+            return subgoals if index == 0 else np.vstack([starts[index], subgoals])
         return None
 
 

@@ -82,58 +82,145 @@ pub fn plan(
 ) -> Result<Plan> {
     finite("start_xy.x", start_xy[0])?;
     finite("start_xy.y", start_xy[1])?;
-    finite("goal_xy.x", goal_xy[0])?;
-    finite("goal_xy.y", goal_xy[1])?;
-    non_negative("robot_radius_m", params.robot_radius_m)?;
-    non_negative("margin_m", params.margin_m)?;
-    let (rows, cols) = (grid.rows(), grid.cols());
-    let mut blocked: Vec<bool> =
-        grid.occupancy().iter().map(|&v| v == OCCUPIED || (params.unknown_is_occupied && v == UNKNOWN)).collect();
-    if let Some(sensed) = sensed {
-        if sensed.len() != blocked.len() {
-            return Err(Error::config(
-                "sensed",
-                format!("{} values", sensed.len()),
-                format!("must hold rows · cols = {rows} · {cols} values"),
-            ));
+    let space = ConfigurationSpace::new(grid, goal_xy, params, sensed)?;
+    let start = space.endpoint(grid, "start", start_xy)?;
+    let field = space.goal_field(grid, goal_xy)?;
+    field.plan_from(grid, start, start_xy, goal_xy, space.c_space)
+}
+
+/// Plans from the first of `starts_xy` that has a plan to `goal_xy`, and returns its index
+/// with the plan: the same result, bit for bit, as calling [`plan`] on each start in turn
+/// until one succeeds, but the configuration space and the NF1 field (which do not depend on
+/// the start) are computed once. RP uses it to start from the nearest free point around a
+/// robot standing inside what it sensed.
+///
+/// Refused: the errors of [`plan`] that do not depend on the start (a bad goal, radius,
+/// margin or `sensed` mask), an empty or non-finite `starts_xy` ([`Error::Config`]), and no
+/// start with a plan ([`Error::Planning`], named `starts_xy`).
+pub fn plan_from_first(
+    grid: &GridMap,
+    starts_xy: &[[f64; 2]],
+    goal_xy: [f64; 2],
+    params: &PlanParams,
+    sensed: Option<&[bool]>,
+) -> Result<(usize, Plan)> {
+    if starts_xy.is_empty() {
+        return Err(Error::config("starts_xy", "0 points", "must hold at least one start"));
+    }
+    for (i, s) in starts_xy.iter().enumerate() {
+        finite(&format!("starts_xy[{i}].x"), s[0])?;
+        finite(&format!("starts_xy[{i}].y"), s[1])?;
+    }
+    let space = ConfigurationSpace::new(grid, goal_xy, params, sensed)?;
+    let field = space.goal_field(grid, goal_xy)?;
+    for (i, &start_xy) in starts_xy.iter().enumerate() {
+        let Ok(start) = space.endpoint(grid, "start", start_xy) else { continue };
+        if field.potential[start[0] * grid.cols() + start[1]].is_finite() {
+            return Ok((i, field.plan_from(grid, start, start_xy, goal_xy, space.c_space)?));
         }
-        for (b, &s) in blocked.iter_mut().zip(sensed) {
-            *b |= s;
+    }
+    Err(Error::Planning {
+        field: "starts_xy".into(),
+        reason: format!(
+            "none of the {} starts reaches goal ({}, {}): each is off the map, blocked, or cut off from it",
+            starts_xy.len(),
+            goal_xy[0],
+            goal_xy[1]
+        ),
+    })
+}
+
+/// Steps 1 and 2 of [`plan`]: the blocked cells and the configuration space.
+struct ConfigurationSpace {
+    blocked: Vec<bool>,
+    c_space: Vec<bool>,
+    clearance_m: f64,
+}
+
+/// Step 3 of [`plan`]: the goal's cell and the NF1 potential from it.
+struct GoalField {
+    goal: [usize; 2],
+    potential: Vec<f64>,
+}
+
+impl ConfigurationSpace {
+    fn new(grid: &GridMap, goal_xy: [f64; 2], params: &PlanParams, sensed: Option<&[bool]>) -> Result<Self> {
+        finite("goal_xy.x", goal_xy[0])?;
+        finite("goal_xy.y", goal_xy[1])?;
+        non_negative("robot_radius_m", params.robot_radius_m)?;
+        non_negative("margin_m", params.margin_m)?;
+        let (rows, cols) = (grid.rows(), grid.cols());
+        let mut blocked: Vec<bool> =
+            grid.occupancy().iter().map(|&v| v == OCCUPIED || (params.unknown_is_occupied && v == UNKNOWN)).collect();
+        if let Some(sensed) = sensed {
+            if sensed.len() != blocked.len() {
+                return Err(Error::config(
+                    "sensed",
+                    format!("{} values", sensed.len()),
+                    format!("must hold rows · cols = {rows} · {cols} values"),
+                ));
+            }
+            for (b, &s) in blocked.iter_mut().zip(sensed) {
+                *b |= s;
+            }
         }
+        let clearance_m = params.robot_radius_m + params.margin_m;
+        let mut c_space = dilate_mask(&blocked, rows, cols, clearance_m / grid.cell_m())?;
+        block_border(&mut c_space, rows, cols, clearance_m / grid.cell_m());
+        Ok(ConfigurationSpace { blocked, c_space, clearance_m })
     }
-    let clearance_m = params.robot_radius_m + params.margin_m;
-    let mut c_space = dilate_mask(&blocked, rows, cols, clearance_m / grid.cell_m())?;
-    block_border(&mut c_space, rows, cols, clearance_m / grid.cell_m());
-    let start = endpoint_cell(grid, &blocked, &c_space, "start", start_xy, clearance_m)?;
-    let goal = endpoint_cell(grid, &blocked, &c_space, "goal", goal_xy, clearance_m)?;
-    let potential = nf1(&c_space, rows, cols, (goal[0], goal[1]))?;
-    if !potential[start[0] * cols + start[1]].is_finite() {
-        return Err(Error::Planning {
-            field: "goal".into(),
-            reason: format!(
-                "goal ({}, {}) cannot be reached from start ({}, {}): they lie in different connected parts \
-                 of the free configuration space",
-                goal_xy[0], goal_xy[1], start_xy[0], start_xy[1]
-            ),
-        });
+
+    fn endpoint(&self, grid: &GridMap, field: &str, xy: [f64; 2]) -> Result<[usize; 2]> {
+        endpoint_cell(grid, &self.blocked, &self.c_space, field, xy, self.clearance_m)
     }
-    let path_cells = descend(&potential, rows, cols, start, goal);
-    let mut path_xy: Vec<[f64; 2]> = path_cells.iter().map(|&[r, c]| grid.cell_center(r, c)).collect();
-    if path_xy.len() == 1 {
-        path_xy.push(goal_xy);
+
+    fn goal_field(&self, grid: &GridMap, goal_xy: [f64; 2]) -> Result<GoalField> {
+        let goal = self.endpoint(grid, "goal", goal_xy)?;
+        let potential = nf1(&self.c_space, grid.rows(), grid.cols(), (goal[0], goal[1]))?;
+        Ok(GoalField { goal, potential })
     }
-    path_xy[0] = start_xy;
-    if let Some(last) = path_xy.last_mut() {
-        *last = goal_xy;
+}
+
+impl GoalField {
+    /// Steps 4 and 5 of [`plan`] from the start's cell, which must be free.
+    fn plan_from(
+        self,
+        grid: &GridMap,
+        start: [usize; 2],
+        start_xy: [f64; 2],
+        goal_xy: [f64; 2],
+        c_space: Vec<bool>,
+    ) -> Result<Plan> {
+        let (rows, cols) = (grid.rows(), grid.cols());
+        let GoalField { goal, potential } = self;
+        if !potential[start[0] * cols + start[1]].is_finite() {
+            return Err(Error::Planning {
+                field: "goal".into(),
+                reason: format!(
+                    "goal ({}, {}) cannot be reached from start ({}, {}): they lie in different connected parts \
+                     of the free configuration space",
+                    goal_xy[0], goal_xy[1], start_xy[0], start_xy[1]
+                ),
+            });
+        }
+        let path_cells = descend(&potential, rows, cols, start, goal);
+        let mut path_xy: Vec<[f64; 2]> = path_cells.iter().map(|&[r, c]| grid.cell_center(r, c)).collect();
+        if path_xy.len() == 1 {
+            path_xy.push(goal_xy);
+        }
+        path_xy[0] = start_xy;
+        if let Some(last) = path_xy.last_mut() {
+            *last = goal_xy;
+        }
+        let subgoals_xy = subgoals(grid, &c_space, &path_xy);
+        let mut length_m = 0.0;
+        let mut from = start_xy;
+        for &p in &subgoals_xy {
+            length_m += (p[0] - from[0]).hypot(p[1] - from[1]);
+            from = p;
+        }
+        Ok(Plan { path_cells, path_xy, subgoals_xy, length_m, potential, c_space })
     }
-    let subgoals_xy = subgoals(grid, &c_space, &path_xy);
-    let mut length_m = 0.0;
-    let mut from = start_xy;
-    for &p in &subgoals_xy {
-        length_m += (p[0] - from[0]).hypot(p[1] - from[1]);
-        from = p;
-    }
-    Ok(Plan { path_cells, path_xy, subgoals_xy, length_m, potential, c_space })
 }
 
 /// Blocks the cells whose centre lies closer than `clearance_cells` to the grid's outer edge,
@@ -335,6 +422,68 @@ mod tests {
         let fat = PlanParams { robot_radius_m: 0.6, margin_m: 0.0, unknown_is_occupied: true };
         assert!(msg([1.5, 1.5], [4.5, 0.5], &fat).starts_with("start: start (1.5, 1.5) is within"));
         assert!(msg([f64::NAN, 0.5], [4.5, 0.5], &point_robot()).starts_with("start_xy.x"));
+    }
+
+    /// `plan` on each start in turn until one succeeds: what `plan_from_first` must equal.
+    fn first_by_brute_force(
+        grid: &GridMap,
+        starts: &[[f64; 2]],
+        goal: [f64; 2],
+        p: &PlanParams,
+        sensed: Option<&[bool]>,
+    ) -> Option<(usize, Plan)> {
+        starts.iter().enumerate().find_map(|(i, &s)| plan(grid, s, goal, p, sensed).ok().map(|plan| (i, plan)))
+    }
+
+    #[test]
+    fn first_start_equals_planning_from_each_in_turn() {
+        // Two rooms joined by a door, a pillar, and a cut-off pocket at the top right.
+        let grid = drawn(&[
+            ".........#...",
+            "....#....#.#.",
+            "....#......#.",
+            ".........###.",
+            "##.######....",
+            ".............",
+            ".....?.......",
+        ]);
+        let fat = PlanParams { robot_radius_m: 0.3, margin_m: 0.1, unknown_is_occupied: true };
+        let mut sensed = vec![false; 7 * 13];
+        sensed[2 * 13 + 6] = true;
+        let mut rng = crate::rng::Rng::new(7);
+        let mut found = 0;
+        for trial in 0..300 {
+            let starts: Vec<[f64; 2]> =
+                (0..1 + trial % 6).map(|_| [rng.uniform(-0.5, 13.5), rng.uniform(-0.5, 7.5)]).collect();
+            let goal = [rng.uniform(0.0, 13.0), rng.uniform(0.0, 7.0)];
+            for (p, mask) in [(&point_robot(), None), (&fat, Some(&sensed[..]))] {
+                let expected = first_by_brute_force(&grid, &starts, goal, p, mask);
+                match plan_from_first(&grid, &starts, goal, p, mask) {
+                    Ok(got) => {
+                        assert_eq!(Some(&got), expected.as_ref(), "starts {starts:?} goal {goal:?}");
+                        found += 1;
+                    }
+                    Err(e) => {
+                        assert!(expected.is_none(), "{e}: starts {starts:?} goal {goal:?}");
+                        assert!(matches!(e, Error::Planning { .. }), "{e}");
+                    }
+                }
+            }
+        }
+        // Both outcomes were exercised.
+        assert!((100..600).contains(&found), "{found} of 600 found a plan");
+    }
+
+    #[test]
+    fn first_start_refuses_bad_input_by_name() {
+        let grid = drawn(&["....."]);
+        let msg = |starts: &[[f64; 2]], goal: [f64; 2]| {
+            plan_from_first(&grid, starts, goal, &point_robot(), None).unwrap_err().to_string()
+        };
+        assert!(msg(&[], [4.5, 0.5]).starts_with("starts_xy"));
+        assert!(msg(&[[0.5, 0.5], [f64::NAN, 0.5]], [4.5, 0.5]).starts_with("starts_xy[1].x"));
+        assert!(msg(&[[-3.0, 0.5], [9.0, 0.5]], [4.5, 0.5]).starts_with("starts_xy: none of the 2 starts"));
+        assert!(msg(&[[0.5, 0.5]], [9.5, 0.5]).starts_with("goal: goal (9.5, 0.5) is off the map"));
     }
 
     #[test]

@@ -34,6 +34,7 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<nomad200::Scan>()?;
     m.add_function(wrap_pyfunction!(nf1::nf1, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan_from_first, m)?)?;
     m.add_class::<plan::Plan>()?;
     m.add_class::<vfh::Vfh>()?;
     m.add_class::<vfh::Steering>()?;

@@ -1,13 +1,13 @@
 //! `fuzzynav.plan` and its `Plan`: NF1 on the configuration space, path and subgoals.
 
-use fuzzynav_core::plan::{plan as core_plan, Plan as CorePlan, PlanParams};
+use fuzzynav_core::plan::{plan as core_plan, plan_from_first as core_plan_from_first, Plan as CorePlan, PlanParams};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::detach::detach;
 use crate::errors::config_error;
 use crate::grid_map::GridMap;
-use crate::input::{bool_array, point_arg};
+use crate::input::{bool_array, f64_array, point_arg};
 
 /// A plan: the NF1 path from the start, its subgoals and length.
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
@@ -69,6 +69,25 @@ impl Plan {
     }
 }
 
+/// The `sensed` mask as a row-major slice owner, checked against the grid's shape.
+fn sensed_mask<'py>(
+    sensed: Option<&Bound<'py, PyAny>>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Option<numpy::PyReadonlyArrayDyn<'py, bool>>> {
+    let sensed = sensed.map(|s| bool_array(s, "sensed", &[None, None])).transpose()?;
+    if let Some(s) = &sensed {
+        if s.shape() != [rows, cols] {
+            return Err(config_error(
+                "sensed",
+                format!("array of shape {:?}", s.shape()),
+                &format!("expected the grid's shape ({rows}, {cols})"),
+            ));
+        }
+    }
+    Ok(sensed)
+}
+
 /// Plans from start_xy to goal_xy on grid with NF1 in the configuration space.
 #[pyfunction]
 #[pyo3(signature = (grid, start_xy, goal_xy, robot_radius_m, margin_m = 0.05, *, sensed = None, unknown_is_occupied = true))]
@@ -87,18 +106,36 @@ pub fn plan(
     let goal = point_arg(goal_xy, "goal_xy")?;
     let g = &grid.inner;
     let (rows, cols) = (g.rows(), g.cols());
-    let sensed = sensed.map(|s| bool_array(s, "sensed", &[None, None])).transpose()?;
-    if let Some(s) = &sensed {
-        if s.shape() != [rows, cols] {
-            return Err(config_error(
-                "sensed",
-                format!("array of shape {:?}", s.shape()),
-                &format!("expected the grid's shape ({rows}, {cols})"),
-            ));
-        }
-    }
+    let sensed = sensed_mask(sensed, rows, cols)?;
     let sensed = sensed.as_ref().map(|s| s.as_slice()).transpose()?;
     let params = PlanParams { robot_radius_m, margin_m, unknown_is_occupied };
     let p = detach(py, || core_plan(g, start, goal, &params, sensed))?;
     Plan::from_core(py, p, rows, cols)
+}
+
+/// Plans from the first of starts_xy (n, 2) that has a plan: (its index, the plan), the same
+/// as calling plan on each in turn, with the NF1 field computed once.
+#[pyfunction]
+#[pyo3(signature = (grid, starts_xy, goal_xy, robot_radius_m, margin_m = 0.05, *, sensed = None, unknown_is_occupied = true))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan_from_first(
+    py: Python<'_>,
+    grid: &GridMap,
+    starts_xy: &Bound<'_, PyAny>,
+    goal_xy: &Bound<'_, PyAny>,
+    robot_radius_m: f64,
+    margin_m: f64,
+    sensed: Option<&Bound<'_, PyAny>>,
+    unknown_is_occupied: bool,
+) -> PyResult<(usize, Plan)> {
+    let starts = f64_array(starts_xy, "starts_xy", &[None, Some(2)])?;
+    let (starts, _) = starts.as_slice()?.as_chunks::<2>();
+    let goal = point_arg(goal_xy, "goal_xy")?;
+    let g = &grid.inner;
+    let (rows, cols) = (g.rows(), g.cols());
+    let sensed = sensed_mask(sensed, rows, cols)?;
+    let sensed = sensed.as_ref().map(|s| s.as_slice()).transpose()?;
+    let params = PlanParams { robot_radius_m, margin_m, unknown_is_occupied };
+    let (index, p) = detach(py, || core_plan_from_first(g, starts, goal, &params, sensed))?;
+    Ok((index, Plan::from_core(py, p, rows, cols)?))
 }
