@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 from fuzzynav._fuzzynav import ConfigError, PlanningError, Rng, World, plan
@@ -146,6 +147,33 @@ def generate(seed: int, ratio: float, **params: Any) -> Scenario:
         raise ConfigError(f"ratio = {ratio!r}: expected a finite number >= 0 (1.4 is 140 %)")
     p = generator_params(**params)
     cap = round(max(ratio, p.max_ratio) * p.known_obstacles)
+    drawn = _draw(seed, p, cap)
+    if drawn is None:
+        raise ConfigError(
+            f"ratio = {ratio!r}: no room for {cap} unknown boxes beside {p.known_obstacles} known ones "
+            f"for seed {seed} in {p.max_draws} draws (arena {p.width_m} m x {p.height_m} m)"
+        )
+    known, start, goal, unknown = drawn
+    world = World(p.width_m, p.height_m)
+    for box in known:
+        world.add_box(*box, known=True)
+    for box in unknown[: round(ratio * p.known_obstacles)]:
+        world.add_box(*box, known=False)
+    return Scenario(world, start, goal, cell_m=p.cell_m)
+
+
+@lru_cache(maxsize=8)
+def _draw(
+    seed: int, p: GeneratorParams, cap: int
+) -> tuple[tuple[Box, ...], tuple[float, float], tuple[float, float], tuple[Box, ...]] | None:
+    """The known obstacles, the start, the goal and ``cap`` unknown boxes of ``seed``; None when
+    no draw of ``max_draws`` finds room for them.
+
+    The draw does not depend on the ratio (only on ``cap``, the same for every ratio up to
+    ``max_ratio``), so it is cached: an experiment's worker generates a world's four ratios
+    (and each of them once per controller) from one draw instead of sixteen. The result is
+    immutable; each ``generate`` call builds its own ``World`` from it.
+    """
     known_rng, unknown_rng = Rng(seed, 0), Rng(seed, 1)
     for _ in range(p.max_draws):
         known, start, goal = _known_part(known_rng, p, seed)
@@ -154,18 +182,8 @@ def generate(seed: int, ratio: float, **params: Any) -> Scenario:
         # never cut a path. (With every gap >= min_gap_m this holds by construction; the plan
         # checks it on the grid the robot plans with.)
         if unknown is not None and _reachable(p, known + unknown, start, goal):
-            break
-    else:
-        raise ConfigError(
-            f"ratio = {ratio!r}: no room for {cap} unknown boxes beside {p.known_obstacles} known ones "
-            f"for seed {seed} in {p.max_draws} draws (arena {p.width_m} m x {p.height_m} m)"
-        )
-    world = World(p.width_m, p.height_m)
-    for box in known:
-        world.add_box(*box, known=True)
-    for box in unknown[: round(ratio * p.known_obstacles)]:
-        world.add_box(*box, known=False)
-    return Scenario(world, start, goal, cell_m=p.cell_m)
+            return tuple(known), start, goal, tuple(unknown)
+    return None
 
 
 def _known_part(
