@@ -6,7 +6,7 @@ import math
 
 import pytest
 from fuzzynav import ConfigError, Scenario, plan
-from fuzzynav.scenarios import BODY_RADIUS_M, GeneratorParams, generate
+from fuzzynav.scenarios import BODY_RADIUS_M, GeneratorParams, _draw, generate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -75,6 +75,18 @@ def test_same_seed_same_world_and_seeds_differ() -> None:
     assert boxes(a, False) == boxes(b, False)
     assert boxes(a, True) != boxes(c, True)
 
+
+
+def test_cached_draws_give_each_call_its_own_world_and_the_uncached_result() -> None:
+    first = generate(5, 1.0)
+    expected = (boxes(first, True), boxes(first, False), first.start_xy, first.goal_xy)
+    first.world.add_box(1.0, 1.0, 1.5, 1.5, known=True)
+    again = generate(5, 1.0)
+    assert again.world is not first.world
+    assert (boxes(again, True), boxes(again, False), again.start_xy, again.goal_xy) == expected
+    _draw.cache_clear()
+    fresh = generate(5, 1.0)
+    assert (boxes(fresh, True), boxes(fresh, False), fresh.start_xy, fresh.goal_xy) == expected
 
 def test_default_world_has_walls_and_boxes() -> None:
     p = GeneratorParams()
