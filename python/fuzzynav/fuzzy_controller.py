@@ -53,9 +53,9 @@ class FuzzyParams:
         rulebase: a shipped rulebase name (``fuzzynav.fuzzy.RULEBASES``) or an FLL path.
         time_limit_s: the run fails when the clock passes this (SPEC §11).
         arrival_dwell_s: the run stops ("stopped-off-goal") when the belief has been within the
-            goal tolerance this long without the truth getting there. Never, by default: at its
-            believed goal the controller goes on deciding, and LO corrects the belief (in the
-            tests' rooms that took up to 126 s); only the time limit ends such a run.
+            goal tolerance this long without the truth getting there. At its believed goal the
+            controller goes on deciding and LO corrects the belief, which in the tests' rooms
+            took up to 126 s; the default, 300 s, leaves LO more than twice that.
         localize: whether LO can correct the belief (off: pure odometry, for comparison).
         lo_refractory_s: LO is not chosen again sooner than this after a localization.
         rp_refractory_s: RP is not chosen again sooner than this after a replanning.
@@ -66,7 +66,7 @@ class FuzzyParams:
 
     rulebase: str | PathLike[str] = "paper"
     time_limit_s: float = 1500.0
-    arrival_dwell_s: float = math.inf
+    arrival_dwell_s: float = 300.0
     localize: bool = True
     lo_refractory_s: float = 10.0
     rp_refractory_s: float = 2.0
