@@ -19,6 +19,7 @@ than lets the robot stop short of what the sensors see along its heading.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from os import PathLike
 from typing import Any
@@ -191,9 +192,35 @@ def run_fuzzy(
     return recorder.result("fuzzy", seed, reason, scenario.goal_xy, tuple(nav.plans_xy))
 
 
+#: The robot's parameters (pyo3 getters), which a localizer depends on with the grid.
+_ROBOT_FIELDS: tuple[str, ...] = tuple(
+    name for name in dir(Nomad200) if type(getattr(Nomad200, name)).__name__ == "getset_descriptor"
+)
+#: Localizers by (known grid, robot), the newest last: building one (distance transform,
+#: the grid as boxes) costs about 8 ms, and a sweep's worker meets each world's known grid at
+#: every ratio. A localizer is immutable, so sharing one changes nothing.
+_LOCALIZERS: OrderedDict[tuple[object, ...], Localizer] = OrderedDict()
+_LOCALIZER_CACHE_SIZE = 4
+
+
 def _localizer(scenario: Scenario, robot: Nomad200) -> Localizer:
     """The scenario's localizer, matching scans to its known grid."""
-    return Localizer(scenario.known_grid, robot=robot)
+    grid = scenario.known_grid
+    key = (
+        grid.occupancy.tobytes(),
+        grid.occupancy.shape,
+        grid.cell_m,
+        grid.origin,
+        tuple(getattr(robot, name) for name in _ROBOT_FIELDS),
+    )
+    localizer = _LOCALIZERS.get(key)
+    if localizer is None:
+        localizer = _LOCALIZERS[key] = Localizer(grid, robot=robot)
+        if len(_LOCALIZERS) > _LOCALIZER_CACHE_SIZE:
+            _LOCALIZERS.popitem(last=False)
+    else:
+        _LOCALIZERS.move_to_end(key)
+    return localizer
 
 
 def fuzzy_params(**params: Any) -> FuzzyParams:
