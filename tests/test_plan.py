@@ -235,7 +235,6 @@ def test_dilation_is_an_exact_disk_and_monotone(
     assert a.cell_m == grid.cell_m
 
 
-
 @settings(max_examples=100, deadline=None)
 @given(box_worlds(), st.lists(st.tuples(st.floats(-0.5, 8.5), st.floats(-0.5, 6.5)), min_size=1, max_size=8))
 def test_plan_from_first_equals_plan_on_each_start_in_turn(
@@ -266,7 +265,8 @@ def test_plan_from_first_equals_plan_on_each_start_in_turn(
 
 
 def test_plan_from_first_skips_blocked_starts_and_names_bad_input(gap_grid: GridMap) -> None:
-    index, result = plan_from_first(gap_grid, [(5.0, 5.0), (-1.0, 1.0), (1.0, 1.0)], (9.0, 9.0), NOMAD_RADIUS_M)
+    starts = [(5.0, 5.0), (-1.0, 1.0), (1.0, 1.0)]
+    index, result = plan_from_first(gap_grid, starts, (9.0, 9.0), NOMAD_RADIUS_M)
     assert index == 2
     check_plan(gap_grid, result, (1.0, 1.0), (9.0, 9.0))
     with pytest.raises(PlanningError, match=r"^starts_xy: none of the 2 starts"):
@@ -279,6 +279,7 @@ def test_plan_from_first_skips_blocked_starts_and_names_bad_input(gap_grid: Grid
         plan_from_first(gap_grid, [(1.0, 1.0), (2.0, math.nan)], (9.0, 9.0), NOMAD_RADIUS_M)
     with pytest.raises(ConfigError, match=r"^starts_xy\b"):
         plan_from_first(gap_grid, [(1.0, 1.0, 1.0)], (9.0, 9.0), NOMAD_RADIUS_M)
+
 
 # --- errors -------------------------------------------------------------------------------------
 

@@ -76,7 +76,6 @@ def test_same_seed_same_world_and_seeds_differ() -> None:
     assert boxes(a, True) != boxes(c, True)
 
 
-
 def test_cached_draws_give_each_call_its_own_world_and_the_uncached_result() -> None:
     first = generate(5, 1.0)
     expected = (boxes(first, True), boxes(first, False), first.start_xy, first.goal_xy)
@@ -87,6 +86,7 @@ def test_cached_draws_give_each_call_its_own_world_and_the_uncached_result() -> 
     _draw.cache_clear()
     fresh = generate(5, 1.0)
     assert (boxes(fresh, True), boxes(fresh, False), fresh.start_xy, fresh.goal_xy) == expected
+
 
 def test_default_world_has_walls_and_boxes() -> None:
     p = GeneratorParams()

@@ -234,9 +234,10 @@ class Replanning:
             for r in (0.1, 0.2, 0.3, 0.4, 0.5)
             for a in np.linspace(0.0, math.tau, 16, endpoint=False)
         ]
+        grid, goal = nav.known_grid, nav.goal_xy
         for mask in (sensed, None):
             try:
-                index, found = plan_from_first(nav.known_grid, starts, nav.goal_xy, radius, margin, sensed=mask)
+                index, found = plan_from_first(grid, starts, goal, radius, margin, sensed=mask)
             except PlanningError:
                 continue
             subgoals = np.array(found.subgoals_xy)

@@ -166,8 +166,9 @@ def generate(seed: int, ratio: float, **params: Any) -> Scenario:
 def _draw(
     seed: int, p: GeneratorParams, cap: int
 ) -> tuple[tuple[Box, ...], tuple[float, float], tuple[float, float], tuple[Box, ...]] | None:
-    """The known obstacles, the start, the goal and ``cap`` unknown boxes of ``seed``; None when
-    no draw of ``max_draws`` finds room for them.
+    """The known obstacles, the start, the goal and ``cap`` unknown boxes of ``seed``.
+
+    None when no draw of ``max_draws`` finds room for them.
 
     The draw does not depend on the ratio (only on ``cap``, the same for every ratio up to
     ``max_ratio``), so it is cached: an experiment's worker generates a world's four ratios
