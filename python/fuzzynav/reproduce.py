@@ -20,7 +20,6 @@ from rich.console import Console
 from fuzzynav.atomic_write import write_text_atomically
 from fuzzynav.experiment import SweepOutcome, scenario_of, sweep
 from fuzzynav.experiment_config import ExperimentConfig
-from fuzzynav.plotting import plot_mean_times, plot_runs
 from fuzzynav.results_db import COUNT_COLUMNS, RunRow
 from fuzzynav.run import run
 from fuzzynav.tables import CONTROLLER_LABELS, Summary, summarize, tables_markdown
@@ -43,6 +42,9 @@ class Reproduction:
 def reproduce(config: ExperimentConfig, *, console: Console | None = None) -> Reproduction:
     """Runs the sweep (resuming from ``config.db``) and writes its files into ``config.out``."""
     outcome = sweep(config, console=console)
+    # matplotlib takes seconds to import: after the sweep, not before its workers start.
+    from fuzzynav.plotting import plot_mean_times, plot_runs
+
     summary = summarize(outcome.rows, config.controllers, config.ratios_percent, seed=config.seed)
     out = config.out
     files = [

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.stats import bootstrap
 
 __all__ = ["bootstrap_mean_ci"]
 
@@ -20,6 +19,9 @@ def bootstrap_mean_ci(
     give the same interval. With fewer than two values there is no interval: (nan, nan). When
     all values are equal the interval is that value (the bootstrap distribution is a point).
     """
+    # scipy.stats takes over a second to import; a sweep needs it only for its tables.
+    from scipy.stats import bootstrap
+
     data = np.asarray(values, dtype=np.float64).ravel()
     if data.size < 2:
         return (math.nan, math.nan)
