@@ -4,8 +4,10 @@ wall follower and the simulator step, as ``fuzzynav.run`` does them for the Bug 
 The runs are the tests' first ten hand-made rooms (``tests/hand_made_worlds.py``, default
 noise), each Bug on each room; the per-cycle figure is the wall time of all runs divided by
 the cycles run, best of ``repeats``. ``Simulator.step`` alone (timed apart, robot driving in
-the first room) is shown beside it, so the rest is the Bug's own Python. There is no peer: the
-figure is compared with itself across commits (docs/decisions.md quotes it).
+the first room) is shown beside it, so the rest is the Bug's own Python. The CPU time of the
+process (``time.process_time``) is shown too: on a shared machine it moves less than the wall
+time, which counts the time the process waited for a core. There is no peer: the figures are
+compared with themselves across commits (docs/decisions.md quotes them).
 
 Run from the repository root (with fuzzynav installed)::
 
@@ -39,23 +41,23 @@ BUGS = ("bug1", "bug2-left", "bug2-right")
 ROOMS = range(10)
 
 
-def one_pass(controller: str) -> tuple[float, int]:
-    """Wall time (s) and cycles of ``controller`` on every room."""
+def one_pass(controller: str) -> tuple[float, float, int]:
+    """Wall time (s), CPU time (s) and cycles of ``controller`` on every room."""
     scenarios = [room(seed) for seed in ROOMS]
     gc.collect()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     cycles = sum(len(run(s, controller, seed).trace) for seed, s in zip(ROOMS, scenarios, strict=True))
-    return time.perf_counter() - t0, cycles
+    return time.perf_counter() - t0, time.process_time() - c0, cycles
 
 
 def step_us(steps: int = 2000) -> float:
     """``Simulator.step`` alone: a robot driving slowly in circles in room 0."""
     scenario = room(0)
     sim = Simulator(scenario.world, scenario.start_pose, seed=0)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for _ in range(steps):
         sim.step(0.05, 0.3, 0.25)
-    return (time.perf_counter() - t0) / steps * 1e6
+    return (time.process_time() - t0) / steps * 1e6
 
 
 def main() -> int:
@@ -65,12 +67,15 @@ def main() -> int:
     args = parser.parse_args()
     console = Console()
     table = Table(title=f"Bug control cycle, hand-made rooms {ROOMS.start}-{ROOMS.stop - 1} (default noise)")
-    for column in ("controller", "cycles", "us per cycle (best)", "of which Simulator.step"):
+    columns = ("controller", "cycles", "us per cycle (best)", "CPU us per cycle", "Simulator.step (CPU us)")
+    for column in columns:
         table.add_column(column)
-    step = step_us()
+    step = min(step_us() for _ in range(args.repeats))
     for controller in BUGS:
-        best, cycles = min(one_pass(controller) for _ in range(args.repeats))
-        table.add_row(controller, str(cycles), f"{best / cycles * 1e6:.1f}", f"{step:.1f}")
+        passes = [one_pass(controller) for _ in range(args.repeats)]
+        wall, cpu, cycles = min(p[0] for p in passes), min(p[1] for p in passes), passes[0][2]
+        per_cycle = (f"{t / cycles * 1e6:.1f}" for t in (wall, cpu))
+        table.add_row(controller, str(cycles), *per_cycle, f"{step:.1f}")
     console.print(table)
     if args.profile:
         profiler = cProfile.Profile()

@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import SupportsIndex, final
+from typing import Protocol, SupportsIndex, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,16 +24,21 @@ __all__ = [
     "Plan",
     "PlanningError",
     "PolarHistogram",
+    "RingScan",
     "Rng",
     "Scan",
+    "SensorRing",
     "Simulator",
     "Steering",
     "Vfh",
+    "WallEstimate",
     "World",
     "__version__",
     "controller_inputs",
+    "follow_wall",
     "nf1",
     "plan",
+    "ring_points",
 ]
 
 __version__: str
@@ -518,3 +523,62 @@ class Localizer:
     def outside_is_occupied(self) -> bool: ...
     @property
     def raycast_refine(self) -> bool: ...
+
+class _Ranges(Protocol):
+    @property
+    def ir_m(self) -> ArrayLike: ...
+    @property
+    def sonar_m(self) -> ArrayLike: ...
+
+class _WallGains(Protocol):
+    @property
+    def follow_speed_mps(self) -> float: ...
+    @property
+    def wall_heading_gain(self) -> float: ...
+    @property
+    def wall_distance_gain(self) -> float: ...
+    @property
+    def max_offset_rad(self) -> float: ...
+    @property
+    def turn_in_place_rad(self) -> float: ...
+    @property
+    def max_turn_radps(self) -> float: ...
+
+@final
+class WallEstimate:
+    def __new__(cls, distance_m: float, normal_rad: float) -> WallEstimate: ...
+    @property
+    def distance_m(self) -> float: ...
+    @property
+    def normal_rad(self) -> float: ...
+
+@final
+class RingScan:
+    def __new__(
+        cls, ir: Sequence[tuple[float, float, float] | None], returns: Sequence[tuple[float, float]]
+    ) -> RingScan: ...
+    @staticmethod
+    def of(scan: _Ranges, robot: Nomad200) -> RingScan: ...
+    @property
+    def ir(self) -> list[tuple[float, float, float] | None]: ...
+    @property
+    def returns(self) -> list[tuple[float, float]]: ...
+    def wall_estimate(self, side: int) -> WallEstimate | None: ...
+    def free_distance(
+        self, direction_rad: float, half_width_m: float, left_m: float | None = None
+    ) -> float: ...
+    def front_blocked(
+        self, wall: WallEstimate | None, side: int, body_half_m: float, reach_m: float, closing_m: float
+    ) -> bool: ...
+
+@final
+class SensorRing:
+    def __new__(cls, robot: Nomad200 | None = None) -> SensorRing: ...
+    def ring_scan(self, scan: _Ranges) -> RingScan: ...
+
+def ring_points(
+    ranges_m: ArrayLike, max_range_m: float, ring_radius_m: float
+) -> list[tuple[float, float, float] | None]: ...
+def follow_wall(
+    wall: WallEstimate | None, side: int, distance_m: float, front_blocked: bool, params: _WallGains
+) -> tuple[float, float]: ...

@@ -53,14 +53,7 @@ from fuzzynav.behaviors import Command, wrap_angle
 from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
 from fuzzynav.scenario import Scenario
-from fuzzynav.wall_following import (
-    RingScan,
-    WallFollowingParams,
-    follow,
-    free_distance,
-    front_blocked,
-    wall_estimate,
-)
+from fuzzynav.wall_following import RingScan, SensorRing, WallFollowingParams, follow
 
 __all__ = ["BUG_CONTROLLERS", "BugParams", "BugRun", "bug_params", "run_bug"]
 
@@ -186,8 +179,13 @@ class BugRun:
     )
     #: This cycle's scan as points in the robot frame (``cycle`` sets it before anything reads it).
     _ring: RingScan = field(init=False, repr=False)
+    #: The simulator's robot and its ring, fetched once (``Simulator.robot`` returns a copy).
+    _robot: Nomad200 = field(init=False, repr=False)
+    _sensor_ring: SensorRing = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        self._robot = self.sim.robot
+        self._sensor_ring = SensorRing(self._robot)
         x, y, _ = self.sim.believed
         self.start_xy = self.last_xy = (x, y)
         self.last_mline_m = self._mline_offset((x, y))
@@ -195,7 +193,7 @@ class BugRun:
     @property
     def robot(self) -> Nomad200:
         """The simulated robot."""
-        return self.sim.robot
+        return self._robot
 
     @property
     def target_xy(self) -> tuple[float, float]:
@@ -209,7 +207,7 @@ class BugRun:
     def cycle(self) -> Command:
         """One control cycle: the state's transitions, then its command."""
         x, y, theta = self.sim.believed
-        self._ring = RingScan.of(self.sim.scan, self.robot)
+        self._ring = self._sensor_ring.ring_scan(self.sim.scan)
         here = (x, y)
         step_m = math.dist(here, self.last_xy)
         self.last_xy = here
@@ -394,7 +392,7 @@ class BugRun:
     def _strip_m(self, bearing_rad: float) -> float:
         """The free distance along ``bearing_rad`` in a strip as wide as the body plus margins."""
         half = self.robot.body_radius_m + self.params.body_margin_m
-        return free_distance(self._ring.returns, bearing_rad, half)
+        return self._ring.free_distance(bearing_rad, half)
 
     def _hit_m(self) -> float:
         """The hit distance from the centre: the body radius plus the standoff."""
@@ -443,9 +441,8 @@ class BugRun:
         # nearer the wall line than twice the standoff distance: such a gap is closed whichever
         # way and at whatever distance the robot comes to it (the boundary of the
         # standoff-inflated obstacles).
-        wall = wall_estimate(self._ring.ir, self.side)
-        blocked = front_blocked(
-            self._ring.returns,
+        wall = self._ring.wall_estimate(self.side)
+        blocked = self._ring.front_blocked(
             wall,
             self.side,
             body_half_m=self.robot.body_radius_m + p.body_margin_m,

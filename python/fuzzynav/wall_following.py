@@ -19,6 +19,12 @@ toward) the wall proportional to the distance error. Corners need no special cas
 * convex corner: the vertex stays the nearest point and the robot arcs around it at the
   standoff; if every reading on the side is lost (a thin edge between the beams) the robot
   arcs toward the wall side on a circle of radius ``distance_m`` until it sees the wall again.
+
+The loops over the ring's readings run in the Rust core (``fuzzynav_core::wall_following``):
+the Bugs call them every control cycle. ``SensorRing(robot).ring_scan(scan)`` turns a scan into
+a ``RingScan`` whose methods are the per-cycle tests; the functions below are the same kernels
+over plain lists, kept for callers that have points rather than a scan. The pure-Python
+originals are ``tests/wall_following_reference.py``, which the tests compare the kernels with.
 """
 
 from __future__ import annotations
@@ -26,15 +32,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cache
-from typing import NamedTuple
 
-from fuzzynav._fuzzynav import Nomad200, Scan
-from fuzzynav.behaviors import Command, wrap_angle
+from fuzzynav._fuzzynav import RingScan, SensorRing, WallEstimate, follow_wall, ring_points
+from fuzzynav.behaviors import Command
 
 __all__ = [
     "RingPoint",
     "RingScan",
+    "SensorRing",
     "WallEstimate",
     "WallFollowingParams",
     "follow",
@@ -66,105 +71,19 @@ class WallFollowingParams:
     max_turn_radps: float = math.radians(60.0)
 
 
-class WallEstimate(NamedTuple):
-    """The local wall on the following side, in the robot frame.
-
-    ``distance_m`` from the robot's centre to the wall line, ``normal_rad`` the bearing of the
-    line's nearest point (the wall's normal toward it).
-    """
-
-    distance_m: float
-    normal_rad: float
-
-
 #: A sensor's return in the robot frame: (bearing, x, y).
 RingPoint = tuple[float, float, float]
 
 
-@cache
-def _ring_bearings(n: int) -> tuple[tuple[float, float, float], ...]:
-    """(bearing in (-pi, pi], cos, sin) of each of ``n`` sensors at 2*pi*i/n."""
-    out = []
-    for i in range(n):
-        b = i * (math.tau / n)
-        if b > math.pi:
-            b -= math.tau
-        out.append((b, math.cos(b), math.sin(b)))
-    return tuple(out)
-
-
-def ring_points(
-    ranges_m: Sequence[float], max_range_m: float, ring_radius_m: float
-) -> list[RingPoint | None]:
-    """Each sensor's return as (bearing, x, y) in the robot frame; ``None`` where it sees nothing.
-
-    Plain Python on purpose: for the ring's 16 readings a list is several times faster than
-    numpy, and the Bugs call this every control cycle (see ``benches/bench_bug_cycle.py``).
-    """
-    limit = max_range_m - 1e-9
-    points: list[RingPoint | None] = []
-    for (b, c, s), range_m in zip(_ring_bearings(len(ranges_m)), ranges_m, strict=True):
-        if range_m < limit:
-            r = range_m + ring_radius_m
-            points.append((b, r * c, r * s))
-        else:
-            points.append(None)
-    return points
-
-
-@dataclass(frozen=True)
-class RingScan:
-    """One scan's returns in the robot frame, computed once per control cycle.
-
-    ``ir`` holds the infrared ring sensor by sensor (``None`` where it sees nothing), for the
-    wall estimate; ``returns`` the (x, y) of every infrared and sonar return, sonar at its axis
-    bearing (a reading clamped at the sonar's minimum counts there), for ``free_distance``.
-    """
-
-    ir: list[RingPoint | None]
-    returns: list[tuple[float, float]]
-
-    @classmethod
-    def of(cls, scan: Scan, robot: Nomad200) -> RingScan:
-        """The returns of ``scan`` as ``robot``'s ring sees them."""
-        ring = robot.sensor_ring_radius_m
-        ir = ring_points(scan.ir_m.tolist(), robot.ir_max_range_m, ring)
-        sonar = ring_points(scan.sonar_m.tolist(), robot.sonar_max_range_m, ring)
-        returns = [(p[1], p[2]) for p in ir + sonar if p is not None]
-        return cls(ir, returns)
-
-
 def wall_estimate(ir: Sequence[RingPoint | None], side: int) -> WallEstimate | None:
-    """The wall on ``side`` (+1 left, -1 right) from the infrared points; ``None`` when none is seen."""
-    n = len(ir)
-    # The following half of the ring plus the front sensors (up to 22.5 deg on the other side).
-    # The three rearmost sensors are left out: behind the robot they see the wall it turned
-    # away from at a closed gap, never the wall it is to follow.
-    dist: list[float] = []
-    for p in ir:
-        if p is not None and side * math.sin(p[0]) > -0.39 and abs(p[0]) < 0.76 * math.pi:
-            dist.append(math.hypot(p[1], p[2]))
-        else:
-            dist.append(math.inf)
-    k = min(range(n), key=dist.__getitem__)
-    if dist[k] == math.inf:
-        return None
-    p0 = ir[k]
-    assert p0 is not None
-    neighbours = [j % n for j in (k - 1, k + 1) if dist[j % n] < math.inf]
-    if not neighbours:
-        return WallEstimate(dist[k], p0[0])
-    j = min(neighbours, key=dist.__getitem__)
-    p1 = ir[j]
-    assert p1 is not None
-    dx, dy = p1[1] - p0[1], p1[2] - p0[2]
-    length = math.hypot(dx, dy)
-    if length < 1e-9:
-        return WallEstimate(dist[k], p0[0])
-    # The foot of the perpendicular from the centre onto the line p0-p1.
-    t = -(p0[1] * dx + p0[2] * dy) / (length * length)
-    fx, fy = p0[1] + t * dx, p0[2] + t * dy
-    return WallEstimate(math.hypot(fx, fy), math.atan2(fy, fx))
+    """The wall on ``side`` (+1 left, -1 right) from the infrared points; ``None`` when none is seen.
+
+    The following half of the ring plus the front sensors (up to 22.5 deg on the other side)
+    count; the three rearmost sensors are left out: behind the robot they see the wall it
+    turned away from at a closed gap, never the wall it is to follow. ``RingScan.wall_estimate``
+    without the lists.
+    """
+    return RingScan(ir, []).wall_estimate(side)
 
 
 def free_distance(
@@ -178,17 +97,9 @@ def free_distance(
     ``returns`` are (x, y) in the robot frame (``RingScan.returns``). Only returns within
     ``half_width_m`` of the line count (a strip as wide as the body plus a margin; ``left_m``,
     when given, is the strip's extent on the left instead); ``inf`` when the strip is empty.
+    ``RingScan.free_distance`` without the lists.
     """
-    c, s = math.cos(direction_rad), math.sin(direction_rad)
-    left = half_width_m if left_m is None else left_m
-    nearest = math.inf
-    for x, y in returns:
-        along = x * c + y * s
-        if 0.0 < along < nearest:
-            across = -x * s + y * c
-            if -half_width_m < across < left:
-                nearest = along
-    return nearest
+    return RingScan([], returns).free_distance(direction_rad, half_width_m, left_m)
 
 
 def front_blocked(
@@ -208,47 +119,24 @@ def front_blocked(
     wall estimate, not on how far the robot happens to be from the wall this cycle: a fixed
     strip beside the robot closed a 1.0 m gap when the follower had swung out to 0.65 m from
     the wall and let it through at 0.46 m, so laps round the same obstacles took different
-    boundaries. The width is measured along the robot's lateral axis, from the wall line.
+    boundaries. The width is measured along the robot's lateral axis, from the wall line (the
+    nominal half of the closing width when the wall is unseen or its normal is more than 60
+    degrees off abeam: rounding a corner, no gap beside the robot to measure).
+    ``RingScan.front_blocked`` without the lists.
     """
-    # The wall's distance along the robot's lateral axis; the nominal half of the closing width
-    # when the wall is unseen or its normal is more than 60 degrees off abeam (rounding a
-    # corner, the wall behind or ahead: no gap beside the robot to measure).
-    d = closing_m / 2.0
-    if wall is not None:
-        abeam = side * math.sin(wall.normal_rad)
-        if abeam > 0.5:
-            d = wall.distance_m / abeam
-    free_m = closing_m - d
-    for x, y in returns:
-        if not 0.0 < x < reach_m:
-            continue
-        if -body_half_m < y < body_half_m:
-            return True
-        # Beyond the body on the free side, nearer the wall than the closing width.
-        if -side * y > 0.0 and -side * y < free_m:
-            return True
-    return False
+    return RingScan([], returns).front_blocked(wall, side, body_half_m, reach_m, closing_m)
 
 
 def follow(
     wall: WallEstimate | None, side: int, distance_m: float, front_blocked: bool, params: WallFollowingParams
 ) -> Command:
-    """The command that keeps ``wall`` on ``side`` (+1 left, -1 right) at ``distance_m``."""
-    p = params
-    if wall is None:
-        # Lost the wall (past a convex corner): arc toward the wall side around the corner.
-        v = 0.0 if front_blocked else p.follow_speed_mps * 0.5
-        return Command(v, -side * p.max_turn_radps if front_blocked else side * v / distance_m)
-    # Error 0: the wall's normal exactly abeam on the following side.
-    error = wrap_angle(wall.normal_rad - side * math.pi / 2)
-    offset = p.wall_distance_gain * (distance_m - wall.distance_m)
-    offset = max(-p.max_offset_rad, min(p.max_offset_rad, offset))
-    # Heading rotated away from the wall by ``offset`` puts the normal at error = side * offset.
-    steer = wrap_angle(error - side * offset)
-    omega = max(-p.max_turn_radps, min(p.max_turn_radps, p.wall_heading_gain * steer))
-    if front_blocked or abs(steer) > p.turn_in_place_rad:
-        if front_blocked and abs(steer) < p.turn_in_place_rad:
-            omega = -side * p.max_turn_radps
-        return Command(0.0, omega)
-    v = p.follow_speed_mps * max(0.0, math.cos(steer)) ** 2
-    return Command(v, omega)
+    """The command that keeps ``wall`` on ``side`` (+1 left, -1 right) at ``distance_m``.
+
+    Error 0 is the wall's normal exactly abeam on the following side; the heading is rotated
+    away from the wall by ``wall_distance_gain`` times the distance error (at most
+    ``max_offset_rad``). Blocked ahead, or with the steering error past ``turn_in_place_rad``,
+    the robot turns in place (away from the wall when blocked); else it drives at
+    ``follow_speed_mps`` times cos^2 of the error. Without a wall it arcs toward the wall side.
+    """
+    v_mps, omega_radps = follow_wall(wall, side, distance_m, front_blocked, params)
+    return Command(v_mps, omega_radps)

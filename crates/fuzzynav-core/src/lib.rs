@@ -25,6 +25,7 @@ pub mod rng;
 pub mod simulator;
 pub mod units;
 pub mod vfh;
+pub mod wall_following;
 pub mod world;
 
 pub use error::{Error, Result};

@@ -18,6 +18,7 @@ mod plan;
 mod rng;
 mod simulator;
 mod vfh;
+mod wall_following;
 mod world;
 
 use pyo3::prelude::*;
@@ -46,6 +47,11 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller_inputs::ControllerInputs>()?;
     m.add_class::<localization::Localizer>()?;
     m.add_class::<localization::Localization>()?;
+    m.add_class::<wall_following::SensorRing>()?;
+    m.add_class::<wall_following::RingScan>()?;
+    m.add_class::<wall_following::WallEstimate>()?;
+    m.add_function(wrap_pyfunction!(wall_following::ring_points, m)?)?;
+    m.add_function(wrap_pyfunction!(wall_following::follow_wall, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,191 @@
+"""The wall follower's Rust kernels against the pure-Python functions they replaced.
+
+``wall_following_reference`` is the old ``fuzzynav.wall_following``, verbatim. The kernels
+repeat its arithmetic operation for operation; the one difference is ``hypot``: Rust calls the C
+library's, Python's ``math.hypot`` has its own algorithm, and the two round differently in the
+last bit for about 0.6 % of arguments. So the reference is run here with the C library's
+``hypot`` too, and everything must agree bit for bit.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+import wall_following_reference as ref
+from fuzzynav import ConfigError, Nomad200
+from fuzzynav.behaviors import Command
+from fuzzynav.wall_following import (
+    RingScan,
+    SensorRing,
+    WallEstimate,
+    WallFollowingParams,
+    follow,
+    free_distance,
+    front_blocked,
+    ring_points,
+    wall_estimate,
+)
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+ROBOT = Nomad200()
+RING = SensorRing(ROBOT)
+_LIBM = ctypes.CDLL(ctypes.util.find_library("m"))
+_LIBM.hypot.restype = ctypes.c_double
+_LIBM.hypot.argtypes = [ctypes.c_double, ctypes.c_double]
+
+
+class _CMath:
+    """``math`` with the C library's ``hypot``, as Rust's ``f64::hypot`` calls it."""
+
+    def __getattr__(self, name: str) -> object:
+        return _LIBM.hypot if name == "hypot" else getattr(math, name)
+
+
+# The reference is imported by this module only.
+vars(ref)["math"] = _CMath()
+
+
+@dataclass(frozen=True)
+class FakeScan:
+    """What ``SensorRing.ring_scan`` reads of a ``Scan``."""
+
+    ir_m: np.ndarray
+    sonar_m: np.ndarray
+
+
+def ranges(max_m: float, min_m: float = 0.0) -> st.SearchStrategy[list[float]]:
+    """16 readings: a third at the maximum (nothing seen), the rest in [min_m, max_m]."""
+    reading = st.one_of(
+        st.just(max_m), st.floats(min_m, max_m, allow_nan=False), st.sampled_from([min_m, 0.1, 0.3])
+    )
+    return st.lists(reading, min_size=16, max_size=16)
+
+
+scans = st.builds(
+    FakeScan,
+    ranges(ROBOT.ir_max_range_m).map(np.array),
+    ranges(ROBOT.sonar_max_range_m, ROBOT.sonar_min_range_m).map(np.array),
+)
+sides = st.sampled_from([1, -1])
+angles = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+def reference_scan(scan: FakeScan) -> tuple[list[ref.RingPoint | None], list[tuple[float, float]]]:
+    """The reference's points and returns of ``scan``."""
+    return ref.ring_scan(
+        scan.ir_m.tolist(),
+        scan.sonar_m.tolist(),
+        ROBOT.ir_max_range_m,
+        ROBOT.sonar_max_range_m,
+        ROBOT.sensor_ring_radius_m,
+    )
+
+
+def as_reference(wall: WallEstimate | None) -> ref.WallEstimate | None:
+    """The kernel's estimate as the reference's tuple."""
+    return None if wall is None else ref.WallEstimate(wall.distance_m, wall.normal_rad)
+
+
+def as_kernel(wall: ref.WallEstimate | None) -> WallEstimate | None:
+    """The reference's estimate as the kernel's."""
+    return None if wall is None else WallEstimate(wall.distance_m, wall.normal_rad)
+
+
+@settings(max_examples=300, deadline=None)
+@given(scans)
+def test_the_ring_scan_is_the_references_points_and_returns(scan: FakeScan) -> None:
+    ir, returns = reference_scan(scan)
+    got = RING.ring_scan(scan)
+    assert got.ir == ir
+    assert got.returns == returns
+    assert RingScan.of(scan, ROBOT).ir == ir
+    assert ring_points(scan.ir_m, ROBOT.ir_max_range_m, ROBOT.sensor_ring_radius_m) == ir
+
+
+@settings(max_examples=500, deadline=None)
+@given(scans, sides)
+def test_the_wall_estimate_is_the_references(scan: FakeScan, side: int) -> None:
+    ir, _ = reference_scan(scan)
+    expected = ref.wall_estimate(ir, side)
+    assert as_reference(RING.ring_scan(scan).wall_estimate(side)) == expected
+    assert as_reference(wall_estimate(ir, side)) == expected
+
+
+@settings(max_examples=300, deadline=None)
+@given(scans, angles, st.floats(0.0, 0.6), st.one_of(st.none(), st.floats(-0.2, 0.8)))
+def test_free_distance_is_the_references(
+    scan: FakeScan, direction_rad: float, half_width_m: float, left_m: float | None
+) -> None:
+    _, returns = reference_scan(scan)
+    expected = ref.free_distance(returns, direction_rad, half_width_m, left_m)
+    assert RING.ring_scan(scan).free_distance(direction_rad, half_width_m, left_m) == expected
+    assert free_distance(returns, direction_rad, half_width_m, left_m) == expected
+
+
+@settings(max_examples=500, deadline=None)
+@given(scans, sides, st.floats(0.2, 0.5), st.floats(0.0, 0.6), st.floats(0.3, 1.2))
+def test_front_blocked_is_the_references(
+    scan: FakeScan, side: int, body_half_m: float, reach_m: float, closing_m: float
+) -> None:
+    ir, returns = reference_scan(scan)
+    wall = ref.wall_estimate(ir, side)
+    expected = ref.front_blocked(returns, wall, side, body_half_m, reach_m, closing_m)
+    kernel_wall = RING.ring_scan(scan).wall_estimate(side)
+    assert RING.ring_scan(scan).front_blocked(kernel_wall, side, body_half_m, reach_m, closing_m) == expected
+    assert front_blocked(returns, as_kernel(wall), side, body_half_m, reach_m, closing_m) == expected
+
+
+walls = st.one_of(st.none(), st.builds(ref.WallEstimate, st.floats(0.0, 1.5), angles))
+
+
+@settings(max_examples=500, deadline=None)
+@given(walls, sides, st.floats(0.1, 1.0), st.booleans(), st.floats(0.0, 0.5), st.floats(0.0, 4.0))
+def test_follow_is_the_references(
+    wall: ref.WallEstimate | None,
+    side: int,
+    distance_m: float,
+    blocked: bool,
+    speed_mps: float,
+    gain: float,
+) -> None:
+    params = WallFollowingParams(follow_speed_mps=speed_mps, wall_distance_gain=gain)
+    expected = ref.follow(wall, side, distance_m, blocked, params)
+    command = follow(as_kernel(wall), side, distance_m, blocked, params)
+    assert command == Command(*expected)
+    assert command.dt_s is None
+
+
+def test_bad_arguments_are_named() -> None:
+    scan = RING.ring_scan(FakeScan(np.full(16, 0.3), np.full(16, 1.0)))
+    with pytest.raises(ConfigError, match=r"^side = 0: must be \+1"):
+        scan.wall_estimate(0)
+    with pytest.raises(TypeError, match="side"):
+        scan.wall_estimate(True)
+    with pytest.raises(ConfigError, match="direction_rad = NaN"):
+        scan.free_distance(math.nan, 0.3)
+    with pytest.raises(ConfigError, match="closing_m = inf"):
+        scan.front_blocked(None, 1, 0.3, 0.3, math.inf)
+    with pytest.raises(ConfigError, match="ir_m = 15 readings"):
+        RING.ring_scan(FakeScan(np.full(15, 0.3), np.full(16, 1.0)))
+    with pytest.raises(ConfigError, match=r"ir\[1\].x_m = NaN"):
+        RingScan([None, (0.0, math.nan, 0.0)], [])
+    with pytest.raises(ConfigError, match=r"distance_m = 0\.0"):
+        follow(None, 1, 0.0, False, WallFollowingParams())
+    with pytest.raises(ConfigError, match=r"max_turn_radps = -1\.0"):
+        follow(None, 1, 0.5, False, WallFollowingParams(max_turn_radps=-1.0))
+    with pytest.raises(ConfigError, match="max_range_m = NaN"):
+        ring_points([0.1], math.nan, 0.225)
+
+
+def test_a_wall_estimate_reads_like_the_named_tuple_it_replaced() -> None:
+    wall = WallEstimate(0.5, -math.pi / 2)
+    assert (wall.distance_m, wall.normal_rad) == (0.5, -math.pi / 2)
+    assert wall == WallEstimate(0.5, -math.pi / 2)
+    assert wall != WallEstimate(0.5, math.pi / 2)
+    assert repr(wall) == f"WallEstimate(distance_m=0.5, normal_rad={-math.pi / 2!r})"
