@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "BatchEvaluation",
+    "BoundaryTrail",
     "ConfigError",
     "Contact",
     "ControllerInputs",
@@ -582,3 +583,10 @@ def ring_points(
 def follow_wall(
     wall: WallEstimate | None, side: int, distance_m: float, front_blocked: bool, params: _WallGains
 ) -> tuple[float, float]: ...
+
+@final
+class BoundaryTrail:
+    def __new__(cls, tolerance_m: float, heading_tolerance_rad: float) -> BoundaryTrail: ...
+    def add(self, x_m: float, y_m: float, theta_rad: float, at_m: float) -> None: ...
+    def earliest_closing(self, x_m: float, y_m: float, theta_rad: float, latest_m: float) -> float | None: ...
+    def __len__(self) -> int: ...

@@ -48,7 +48,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from fuzzynav._fuzzynav import ConfigError, Nomad200, Simulator
+from fuzzynav._fuzzynav import BoundaryTrail, ConfigError, Nomad200, Simulator
 from fuzzynav.behaviors import Command, wrap_angle
 from fuzzynav.flat_params import flat_params
 from fuzzynav.run_result import RunRecorder, RunResult
@@ -173,18 +173,20 @@ class BugRun:
     reversals: int = 0
     #: The boundary followed since the hit: (x, y, theta, boundary length) every trail spacing.
     trail: list[tuple[float, float, float, float]] = field(default_factory=list)
-    #: The same poses by grid cell of the return tolerance's size, for the loop-closure test.
-    _trail_cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = field(
-        default_factory=dict, init=False, repr=False
-    )
+    #: The same poses by grid cell of the return tolerance's size, for the loop-closure test
+    #: (``_start_boundary`` makes it before anything reads it).
+    _trail_index: BoundaryTrail = field(init=False, repr=False)
     #: This cycle's scan as points in the robot frame (``cycle`` sets it before anything reads it).
     _ring: RingScan = field(init=False, repr=False)
-    #: The simulator's robot and its ring, fetched once (``Simulator.robot`` returns a copy).
+    #: The simulator's robot, its body radius and its ring, fetched once (``Simulator.robot``
+    #: returns a new copy on every call).
     _robot: Nomad200 = field(init=False, repr=False)
+    _body_radius_m: float = field(init=False, repr=False)
     _sensor_ring: SensorRing = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._robot = self.sim.robot
+        self._body_radius_m = self._robot.body_radius_m
         self._sensor_ring = SensorRing(self._robot)
         x, y, _ = self.sim.believed
         self.start_xy = self.last_xy = (x, y)
@@ -248,7 +250,7 @@ class BugRun:
         self.leave_goal_m = math.dist(here, self.goal_xy)
         self.leave_boundary_m = 0.0
         self.trail = []
-        self._trail_cells = {}
+        self._trail_index = BoundaryTrail(self.params.return_tolerance_m, self.params.loop_heading_rad)
         self.turn_sign, self.reversals = 0.0, 0
         self.turning_round = False
 
@@ -268,28 +270,14 @@ class BugRun:
         if not self.trail or self.boundary_m - self.trail[-1][3] >= p.trail_spacing_m:
             pose = (here[0], here[1], theta, self.boundary_m)
             self.trail.append(pose)
-            self._trail_cells.setdefault(self._trail_cell(here), []).append(pose)
-        # Only trail poses within the tolerance can close the loop: they lie in the 3 x 3 cells
-        # (of the tolerance's size) around this one. The earliest along the boundary closes it.
-        cx, cy = self._trail_cell(here)
+            self._trail_index.add(*pose)
         latest_m = self.boundary_m - p.loop_min_m
-        closing = math.inf
-        for i in (cx - 1, cx, cx + 1):
-            for j in (cy - 1, cy, cy + 1):
-                for x, y, heading, at_m in self._trail_cells.get((i, j), ()):
-                    if (
-                        at_m <= latest_m
-                        and at_m < closing
-                        and math.hypot(x - here[0], y - here[1]) <= p.return_tolerance_m
-                        and abs((heading - theta + math.pi) % math.tau - math.pi) <= p.loop_heading_rad
-                    ):
-                        closing = at_m
-        return closing if closing < math.inf else None
-
-    def _trail_cell(self, xy: tuple[float, float]) -> tuple[int, int]:
-        """The trail grid cell of ``xy`` (cells as wide as the return tolerance)."""
-        size = self.params.return_tolerance_m
-        return (math.floor(xy[0] / size), math.floor(xy[1] / size))
+        if latest_m < 0.0:
+            return None  # no trail pose is that far back yet
+        # The earliest trail pose along the boundary within the return tolerance and the loop
+        # heading closes the loop (the index looks only at the 3 x 3 cells, of the tolerance's
+        # size, around the robot).
+        return self._trail_index.earliest_closing(here[0], here[1], theta, latest_m)
 
     def _bug1(
         self, here: tuple[float, float], goal_m: float, goal_bearing: float, loop_m: float | None
@@ -391,18 +379,18 @@ class BugRun:
 
     def _strip_m(self, bearing_rad: float) -> float:
         """The free distance along ``bearing_rad`` in a strip as wide as the body plus margins."""
-        half = self.robot.body_radius_m + self.params.body_margin_m
+        half = self._body_radius_m + self.params.body_margin_m
         return self._ring.free_distance(bearing_rad, half)
 
     def _hit_m(self) -> float:
         """The hit distance from the centre: the body radius plus the standoff."""
-        return self.robot.body_radius_m + self.params.standoff_m
+        return self._body_radius_m + self.params.standoff_m
 
     def _hit(self, goal_bearing: float, goal_m: float) -> bool:
         """Whether an obstacle blocks the way to the goal within the standoff (or touches)."""
         if self.sim.in_contact:
             return True
-        reach = min(self._hit_m(), goal_m + self.robot.body_radius_m)
+        reach = min(self._hit_m(), goal_m + self._body_radius_m)
         return self._strip_m(goal_bearing) < reach
 
     def _goal_direction_free(self, goal_bearing: float) -> bool:
@@ -445,8 +433,8 @@ class BugRun:
         blocked = self._ring.front_blocked(
             wall,
             self.side,
-            body_half_m=self.robot.body_radius_m + p.body_margin_m,
-            reach_m=self.robot.body_radius_m + 0.5 * p.standoff_m,
+            body_half_m=self._body_radius_m + p.body_margin_m,
+            reach_m=self._body_radius_m + 0.5 * p.standoff_m,
             closing_m=2.0 * distance - p.gap_margin_m,
         )
         command = follow(wall, self.side, distance, blocked, p.wall)

@@ -5,6 +5,7 @@
 //! Nomad 200 sensor ring ([`nomad200`]), and the fuzzy controller's engine ([`fuzzy`]) with its
 //! fuzzylite-language rule files ([`fll`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
+pub mod boundary_trail;
 pub mod c_space;
 pub mod controller_inputs;
 pub mod error;

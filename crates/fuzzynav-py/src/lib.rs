@@ -5,6 +5,7 @@
 //! `detach.rs` runs heavy calls without the GIL; `input.rs` reads arguments with errors naming
 //! the argument.
 
+mod boundary_trail;
 mod controller_inputs;
 mod detach;
 mod errors;
@@ -47,6 +48,7 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller_inputs::ControllerInputs>()?;
     m.add_class::<localization::Localizer>()?;
     m.add_class::<localization::Localization>()?;
+    m.add_class::<boundary_trail::BoundaryTrail>()?;
     m.add_class::<wall_following::SensorRing>()?;
     m.add_class::<wall_following::RingScan>()?;
     m.add_class::<wall_following::WallEstimate>()?;
