@@ -1,10 +1,11 @@
 """The wall follower's Rust kernels against the pure-Python functions they replaced.
 
 ``wall_following_reference`` is the old ``fuzzynav.wall_following``, verbatim. The kernels
-repeat its arithmetic operation for operation; the one difference is ``hypot``: Rust calls the C
-library's, Python's ``math.hypot`` has its own algorithm, and the two round differently in the
-last bit for about 0.6 % of arguments. So the reference is run here with the C library's
-``hypot`` too, and everything must agree bit for bit.
+repeat its arithmetic operation for operation; the differences are two roundings. ``hypot``:
+Rust calls the C library's, Python's ``math.hypot`` has its own algorithm, and the two differ in
+the last bit for about 0.6 % of arguments; so the reference runs here with the C library's
+``hypot`` and everything but the follower's speed must agree bit for bit. The speed is within
+one ulp (see ``test_follow_is_the_references``).
 """
 
 from __future__ import annotations
@@ -155,9 +156,13 @@ def test_follow_is_the_references(
     gain: float,
 ) -> None:
     params = WallFollowingParams(follow_speed_mps=speed_mps, wall_distance_gain=gain)
-    expected = ref.follow(wall, side, distance_m, blocked, params)
+    v_mps, omega_radps = ref.follow(wall, side, distance_m, blocked, params)
     command = follow(as_kernel(wall), side, distance_m, blocked, params)
-    assert command == Command(*expected)
+    assert command.omega_radps == omega_radps
+    # The reference squares with ``** 2``, C's ``pow``, which misses the correctly rounded
+    # square (Rust's ``c * c``) by one ulp for about 0.1 % of arguments.
+    assert abs(command.v_mps - v_mps) <= math.ulp(v_mps)
+    assert isinstance(command, Command)
     assert command.dt_s is None
 
 
