@@ -10,8 +10,10 @@ use fuzzynav_core::wall_following::{
     follow, ring_points as core_ring_points, RingPoint, RingScan as CoreRingScan, SensorRing as CoreSensorRing, Side,
     WallEstimate as CoreWallEstimate, WallFollowingParams,
 };
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 
 use crate::detach::attached;
 use crate::errors::OrRaise;
@@ -130,15 +132,22 @@ impl RingScan {
     }
 }
 
+/// The readings of `scan`'s attribute `name`: a float64 array's copied straight out (no borrow
+/// bookkeeping, 16 numbers), anything else through `f64_array`.
+fn readings(scan: &Bound<'_, PyAny>, name: &Bound<'_, PyString>) -> PyResult<Vec<f64>> {
+    let value = scan.getattr(name)?;
+    if let Some(v) = value.cast::<PyArray1<f64>>().ok().and_then(|a| a.to_vec().ok()) {
+        return Ok(v);
+    }
+    Ok(f64_array(&value, &name.to_string(), &[None])?.as_slice()?.to_vec())
+}
+
 /// The `RingScan` of `scan`'s `ir_m` and `sonar_m`.
 fn ring_scan_of(ring: &CoreSensorRing, scan: &Bound<'_, PyAny>) -> PyResult<RingScan> {
     let py = scan.py();
-    let ir = scan.getattr(intern!(py, "ir_m"))?;
-    let sonar = scan.getattr(intern!(py, "sonar_m"))?;
-    let ir = f64_array(&ir, "ir_m", &[None])?;
-    let sonar = f64_array(&sonar, "sonar_m", &[None])?;
-    let (ir, sonar) = (ir.as_slice()?, sonar.as_slice()?);
-    Ok(RingScan { inner: attached(|| ring.scan(ir, sonar))? })
+    let ir = readings(scan, intern!(py, "ir_m"))?;
+    let sonar = readings(scan, intern!(py, "sonar_m"))?;
+    Ok(RingScan { inner: attached(|| ring.scan(&ir, &sonar))? })
 }
 
 /// A robot's sensor ring with its bearings worked out once: turns each scan into a
