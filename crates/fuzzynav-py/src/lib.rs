@@ -5,6 +5,7 @@
 //! `detach.rs` runs heavy calls without the GIL; `input.rs` reads arguments with errors naming
 //! the argument.
 
+mod boundary_trail;
 mod controller_inputs;
 mod detach;
 mod errors;
@@ -18,6 +19,7 @@ mod plan;
 mod rng;
 mod simulator;
 mod vfh;
+mod wall_following;
 mod world;
 
 use pyo3::prelude::*;
@@ -47,6 +49,12 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller_inputs::ControllerInputs>()?;
     m.add_class::<localization::Localizer>()?;
     m.add_class::<localization::Localization>()?;
+    m.add_class::<boundary_trail::BoundaryTrail>()?;
+    m.add_class::<wall_following::SensorRing>()?;
+    m.add_class::<wall_following::RingScan>()?;
+    m.add_class::<wall_following::WallEstimate>()?;
+    m.add_function(wrap_pyfunction!(wall_following::ring_points, m)?)?;
+    m.add_function(wrap_pyfunction!(wall_following::follow_wall, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
