@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from fuzzynav import ConfigError, Nomad200, Rng, Scan, World
 from fuzzynav.demo import demo_world
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
@@ -151,16 +151,38 @@ def brute_ranges(
 def assert_within_rounding_of_brute_force(
     got: NDArray[np.float64], ranges: list[NDArray[np.float64]], lo: float, hi: float
 ) -> None:
-    """The scan builds each ray's direction by rotations (one sin_cos per sensor), the reference
-    by adding angles: the directions agree to ~1e-16 rad, which a grazing ray can turn into a
-    larger range difference. So each reading must lie within the span of the reference at the
-    exact angles and at angles turned by +-1e-12 rad (then saturated as the sensor does)."""
+    """The scan builds each ray's direction and origin by rotations (one sin_cos per sensor), the
+    reference by adding angles: they agree to ~1e-16, which a grazing ray, or an origin on an
+    obstacle's face (inside it or just outside), can turn into a larger range difference. So
+    each reading must lie within the span of the reference at the exact pose and angles, at
+    angles turned by +-1e-12 rad and at the pose moved by +-1e-12 m along x and y (then
+    saturated as the sensor does)."""
     stack = np.clip(np.stack(ranges), lo, hi)
     assert (got >= stack.min(axis=0) - 1e-12).all(), (got, stack)
     assert (got <= stack.max(axis=0) + 1e-12).all(), (got, stack)
 
 
 @settings(max_examples=100, deadline=None)
+@example(
+    x=1.0,
+    y=0.0,
+    theta=2.220446049250313e-16,
+    known_only=False,
+    sonar_rays=1,
+    cone_deg=0.0,
+    ir_rays=1,
+    ring=0.25,
+)
+@example(
+    x=0.0,
+    y=1.0,
+    theta=2.220446049250313e-16,
+    known_only=False,
+    sonar_rays=1,
+    cone_deg=0.0,
+    ir_rays=1,
+    ring=0.25,
+)
 @given(
     x=st.floats(0.0, 10.0),
     y=st.floats(0.0, 8.0),
@@ -190,16 +212,20 @@ def test_predict_equals_brute_force_over_cast_rays(
     world = demo_world()
     pose = (x, y, theta)
     scan = robot.predict(world, pose, known_only=known_only)
-    turns = (0.0, -1e-12, 1e-12)
+    # The exact pose and angles first (sonar[0] below), then the nudged ones.
+    nudges = [(0.0, 0.0, 0.0), (0.0, 0.0, -1e-12), (0.0, 0.0, 1e-12)] + [
+        (dx, dy, 0.0) for dx, dy in ((1e-12, 0.0), (-1e-12, 0.0), (0.0, 1e-12), (0.0, -1e-12))
+    ]
+    nudged = [((x + dx, y + dy, theta), turn) for dx, dy, turn in nudges]
     sonar = [
         brute_ranges(
-            world, pose, 16, ring, robot.sonar_cone_rad, sonar_rays, robot.sonar_max_range_m, known_only, t
+            world, at, 16, ring, robot.sonar_cone_rad, sonar_rays, robot.sonar_max_range_m, known_only, turn
         )
-        for t in turns
+        for at, turn in nudged
     ]
     ir = [
-        brute_ranges(world, pose, 16, ring, robot.ir_beam_rad, ir_rays, robot.ir_max_range_m, known_only, t)
-        for t in turns
+        brute_ranges(world, at, 16, ring, robot.ir_beam_rad, ir_rays, robot.ir_max_range_m, known_only, turn)
+        for at, turn in nudged
     ]
     assert_within_rounding_of_brute_force(
         scan.sonar_m, sonar, robot.sonar_min_range_m, robot.sonar_max_range_m
