@@ -37,41 +37,63 @@ const MAX_CELLS: usize = 1 << 22;
 /// 0.25 was no better and 2 or 4 were slower.
 const CELLS_PER_OBSTACLE: f64 = 0.5;
 
-/// Boxes tested together in a [`Chunk`].
+/// Boxes tested together by [`BoxColumns::entered`]: the padding of its columns.
 const LANES: usize = 4;
 
-/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box,
-/// [`LANES`] at a time, rather than walk the grid: at 10 obstacles and the 4 walls that took
-/// 67 ns a ray against the walk's 92; at 50 (54 boxes) about 180 against 140, so the grid
-/// from there (the criterion bench's worlds, before batching).
+/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box rather
+/// than walk the grid: at 10 obstacles and the 4 walls that took 67 ns a ray against the
+/// walk's 92; at 50 (54 boxes) about 180 against 140, so the grid from there (the criterion
+/// bench's worlds, before batching).
 const BRUTE_MAX: usize = 32;
 
-/// Where the padding lanes of a [`Chunk`] put their (empty) box: far beyond any world
+/// Where the padding lanes of [`BoxColumns`] put their (empty) box: far beyond any world
 /// ([`crate::world::MAX_COORDINATE_M`] is 1e6), so every ray's entry into it lies beyond its
 /// exit or is infinite. No NaN can arise: `inv` is never 0 and `FAR − origin` never 0.
 const FAR: f64 = 1e300;
 
-/// [`LANES`] primitives: their padded boxes in columns, and their indices (`u32::MAX` in
-/// padding lanes, whose box is the empty point at [`FAR`]).
-#[derive(Clone, Copy, Debug)]
-struct Chunk {
-    lo_x: [f64; LANES],
-    lo_y: [f64; LANES],
-    hi_x: [f64; LANES],
-    hi_y: [f64; LANES],
-    k: [u32; LANES],
+/// Every primitive's padded box, one column per bound, in build order, padded with empty
+/// boxes at [`FAR`] to a multiple of [`LANES`]: contiguous lanes the compiler loads and tests
+/// two at a time.
+#[derive(Clone, Debug, Default)]
+struct BoxColumns {
+    lo_x: Vec<f64>,
+    lo_y: Vec<f64>,
+    hi_x: Vec<f64>,
+    hi_y: Vec<f64>,
 }
 
-impl Chunk {
-    /// Bit `lane` set when the ray enters that lane's box within `[0, best]` ([`box_hit`]).
+impl BoxColumns {
+    /// Bit `k` set when the ray enters box `k` within `[0, best]`.
+    ///
+    /// [`box_hit`] with the ray's sign taken out of the loop: for `inv ≥ 0` the low bound's
+    /// distance is the smaller one (a rounded product is monotone in its factor), otherwise the
+    /// high one's, so the near and far columns are chosen once per ray and the per-box `fmin`
+    /// and `fmax` of each slab go. A NaN product (a subnormal direction component gives an
+    /// infinite `inv`) drops out of the `fmax`/`fmin` as in [`box_hit`]: the test only widens.
     #[inline(always)]
-    fn mask(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
-        let hit: [bool; LANES] = std::array::from_fn(|lane| {
-            let lo = [self.lo_x[lane], self.lo_y[lane]];
-            box_hit(lo, [self.hi_x[lane], self.hi_y[lane]], origin, inv, best)
-        });
-        hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
+    fn entered(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
+        let (near_x, far_x) = if inv[0] >= 0.0 { (&self.lo_x, &self.hi_x) } else { (&self.hi_x, &self.lo_x) };
+        let (near_y, far_y) = if inv[1] >= 0.0 { (&self.lo_y, &self.hi_y) } else { (&self.hi_y, &self.lo_y) };
+        // One box a step into an array of 0/1 bytes, then eight bytes at a time into bits: a
+        // loop the compiler vectorizes with contiguous loads (a mask built inside the loop, by
+        // a shift per box, it vectorized across iterations with shuffles).
+        let mut hit = [0u8; BRUTE_MAX];
+        let boxes = near_x.iter().zip(near_y).zip(far_x.iter().zip(far_y));
+        for (h, ((&nx, &ny), (&fx, &fy))) in hit.iter_mut().zip(boxes) {
+            let t_in = fmax(fmax((nx - origin[0]) * inv[0], (ny - origin[1]) * inv[1]), 0.0);
+            let t_out = fmin(fmin((fx - origin[0]) * inv[0], (fy - origin[1]) * inv[1]), best);
+            *h = u8::from(t_in <= t_out);
+        }
+        hit.as_chunks::<8>().0.iter().enumerate().fold(0, |m, (i, bytes)| m | byte_bits(*bytes) << (8 * i))
     }
+}
+
+/// Eight 0/1 bytes as the low eight bits, byte `j` in bit `j`: the multiplication adds byte
+/// `j`, shifted by `56 − 7j`, into bit `56 + j`, and no other partial product reaches bits
+/// 56 to 63 (nor carries into them: they are distinct bits below 56).
+#[inline(always)]
+fn byte_bits(bytes: [u8; 8]) -> u32 {
+    (u64::from_le_bytes(bytes).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
 }
 
 /// Rays prepared together by [`RayGrid::cast_rays`] before any is traced.
@@ -114,8 +136,8 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
-    /// Every primitive's box, in chunks, in build order, for grids of at most [`BRUTE_MAX`].
-    all: Vec<Chunk>,
+    /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
+    all: BoxColumns,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
     ids: Vec<u32>,
     boxes: Vec<(Vec2, Vec2)>,
@@ -217,31 +239,25 @@ impl RayGrid {
         }
         grid.starts = counts;
         if n <= BRUTE_MAX {
-            grid.all = grid.chunked(&(0..n as u32).collect::<Vec<_>>());
+            grid.all = grid.columns();
         }
         grid
     }
 
-    /// The boxes of the primitives `list`, in chunks, in that order.
-    fn chunked(&self, list: &[u32]) -> Vec<Chunk> {
-        list.chunks(LANES)
-            .map(|part| {
-                let mut chunk = Chunk {
-                    lo_x: [FAR; LANES],
-                    lo_y: [FAR; LANES],
-                    hi_x: [FAR; LANES],
-                    hi_y: [FAR; LANES],
-                    k: [u32::MAX; LANES],
-                };
-                for (lane, &k) in part.iter().enumerate() {
-                    let (lo, hi) = self.boxes[k as usize];
-                    (chunk.lo_x[lane], chunk.lo_y[lane], chunk.hi_x[lane], chunk.hi_y[lane]) =
-                        (lo[0], lo[1], hi[0], hi[1]);
-                    chunk.k[lane] = k;
-                }
-                chunk
-            })
-            .collect()
+    /// The boxes of all primitives in columns, in build order.
+    fn columns(&self) -> BoxColumns {
+        let n = self.boxes.len().div_ceil(LANES) * LANES;
+        let column = |bound: fn(&(Vec2, Vec2)) -> f64| {
+            let mut col: Vec<f64> = self.boxes.iter().map(bound).collect();
+            col.resize(n, FAR);
+            col
+        };
+        BoxColumns {
+            lo_x: column(|b| b.0[0]),
+            lo_y: column(|b| b.0[1]),
+            hi_x: column(|b| b.1[0]),
+            hi_y: column(|b| b.1[1]),
+        }
     }
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
@@ -265,17 +281,23 @@ impl RayGrid {
         // `ray_half_planes` with selects in place of its branches on the sign of `den`, which
         // follow the ray's direction and are no better than coin tosses to the predictor. The
         // same quotients meet the same `fmax`/`fmin` in the same order: the same result.
-        let (mut t_enter, mut t_exit, mut outside) = (0.0_f64, best, false);
+        //
+        // Its test for a ray parallel to an edge and outside it (`den = 0`, `num < 0`) is
+        // folded into the exit: `den + 0.0` makes a zero `den` +0, so such an edge's quotient
+        // is −∞ and, taken as an exit, empties the interval; one parallel with `num > 0` gives
+        // +∞ and one along the edge's line (`num = 0`) NaN, which `fmin(t, t_exit)` drops.
+        // An exit tie keeps the other equal value, which can differ only in the sign of a
+        // zero, which `t_enter <= t_exit` ignores.
+        let (mut t_enter, mut t_exit) = (0.0_f64, best);
         for h in &self.edges[start as usize..end as usize] {
             let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
-            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
+            let den = (h.n[0] * dir[0] + h.n[1] * dir[1]) + 0.0;
             let t = num / den;
-            let (enter, exit) = (fmax(t_enter, t), fmin(t_exit, t));
+            let (enter, exit) = (fmax(t_enter, t), fmin(t, t_exit));
             t_enter = if den < 0.0 { enter } else { t_enter };
-            t_exit = if den > 0.0 { exit } else { t_exit };
-            outside |= den == 0.0 && num < 0.0;
+            t_exit = if den >= 0.0 { exit } else { t_exit };
         }
-        if t_enter <= t_exit && !outside {
+        if t_enter <= t_exit {
             t_enter
         } else {
             f64::INFINITY
@@ -346,8 +368,7 @@ impl RayGrid {
         let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
         let mut ray = Prepared { origin, dir, inv, max_t, ..Prepared::default() };
         if self.ids.len() <= BRUTE_MAX {
-            ray.boxes_entered =
-                self.all.iter().enumerate().fold(0, |m, (i, chunk)| m | chunk.mask(origin, inv, max_t) << (LANES * i));
+            ray.boxes_entered = self.all.entered(origin, inv, max_t);
             return ray;
         }
         let t_start = box_entry(self.min, self.max, origin, inv, max_t);
@@ -577,6 +598,33 @@ mod tests {
                 })
                 .collect();
             assert_eq!(got, expect);
+        }
+    }
+
+    #[test]
+    fn rays_parallel_to_edges() {
+        // One box (the all-boxes path) and 40 (the grid), the box [1, 3] × [-1, 1] first.
+        for extra in [0, 39] {
+            let mut polys = vec![box_polygon(1.0, -1.0, 3.0, 1.0).unwrap()];
+            polys.extend((0..extra).map(|i| {
+                let x = 10.0 + i as f64;
+                box_polygon(x, 10.0, x + 0.5, 10.5).unwrap()
+            }));
+            let grid = RayGrid::build(polys.iter().enumerate());
+            let hit = |o: Vec2, d: Vec2| grid.cast_ray(o, d, 10.0).map(|h| h.1);
+            // Along the top and bottom edges' lines, also with a negative zero component.
+            assert_eq!(hit([0.0, 1.0], [1.0, 0.0]), Some(1.0));
+            assert_eq!(hit([0.0, 1.0], [1.0, -0.0]), Some(1.0));
+            assert_eq!(hit([0.0, -1.0], [1.0, 0.0]), Some(1.0));
+            assert_eq!(hit([4.0, -1.0], [-1.0, -0.0]), Some(1.0));
+            // Parallel and just outside: a miss, on either side, whatever the zero's sign.
+            assert_eq!(hit([0.0, 1.0 + 1e-12], [1.0, 0.0]), None);
+            assert_eq!(hit([0.0, -1.0 - 1e-12], [1.0, -0.0]), None);
+            assert_eq!(hit([0.5, 2.0], [0.0, -1.0]), None);
+            assert_eq!(hit([3.5, -2.0], [-0.0, 1.0]), None);
+            // Parallel and inside the slab: the face across, or 0 from inside.
+            assert_eq!(hit([2.0, 3.0], [0.0, -1.0]), Some(2.0));
+            assert_eq!(hit([2.0, 0.5], [-0.0, 1.0]), Some(0.0));
         }
     }
 
