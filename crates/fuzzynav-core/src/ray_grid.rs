@@ -88,6 +88,15 @@ impl BoxColumns {
     }
 }
 
+/// `floor(v)` clamped to `0..n` (`n ≥ 1`), 0 for NaN. Through `i64`: truncation of a
+/// non-negative value is its floor, a negative one clamps to 0 either way, and the conversion
+/// saturates (NaN to 0); on x86-64, f64 to i64 is one instruction and its checks, f64 to usize
+/// twice that, and i64 to f64 one where usize to f64 is a sequence.
+#[inline(always)]
+fn cell_index(v: f64, n: usize) -> usize {
+    (v as i64).clamp(0, n as i64 - 1) as usize
+}
+
 /// Eight 0/1 bytes as the low eight bits, byte `j` in bit `j`: the multiplication adds byte
 /// `j`, shifted by `56 − 7j`, into bit `56 + j`, and no other partial product reaches bits
 /// 56 to 63 (nor carries into them: they are distinct bits below 56).
@@ -262,11 +271,19 @@ impl RayGrid {
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
     fn cell_range(&self, lo: Vec2, hi: Vec2) -> (usize, usize, usize, usize) {
-        // Truncation of a non-negative value is its floor (and, unlike `f64::floor` on baseline
-        // x86-64, a single instruction).
-        let col = |x: f64| (fmax((x - self.min[0]) * self.inv_cell, 0.0) as usize).min(self.cols - 1);
-        let row = |y: f64| (fmax((y - self.min[1]) * self.inv_cell, 0.0) as usize).min(self.rows - 1);
-        (col(lo[0]), col(hi[0]), row(lo[1]), row(hi[1]))
+        (self.col(lo[0]), self.col(hi[0]), self.row(lo[1]), self.row(hi[1]))
+    }
+
+    /// The column of `x`, clamped to the grid (0 for NaN).
+    #[inline(always)]
+    fn col(&self, x: f64) -> usize {
+        cell_index((x - self.min[0]) * self.inv_cell, self.cols)
+    }
+
+    /// The row of `y`, clamped to the grid (0 for NaN).
+    #[inline(always)]
+    fn row(&self, y: f64) -> usize {
+        cell_index((y - self.min[1]) * self.inv_cell, self.rows)
     }
 
     /// Whether the grid holds no primitive.
@@ -373,18 +390,19 @@ impl RayGrid {
         }
         let t_start = box_entry(self.min, self.max, origin, inv, max_t);
         ray.misses_grid = t_start == f64::INFINITY;
-        // For a ray that misses the grid `p` is NaN or infinite; `cell_range` still gives
+        // For a ray that misses the grid `p` is NaN or infinite; `col` and `row` still give
         // cells in range, and they are never visited.
         let p = [origin[0] + t_start * dir[0], origin[1] + t_start * dir[1]];
-        let (col, _, row, _) = self.cell_range(p, p);
+        let (col, row) = (self.col(p[0]), self.row(p[1]));
         let step_col = inv[0] >= 0.0;
         let step_row = inv[1] >= 0.0;
         // Where the ray leaves the first cell across a column and a row line, and how much
         // farther each next line is (Amanatides & Woo). Summing the steps drifts by ulps of
         // the world's size over a walk, far below the 1e-9 m padding of the boxes listed in
         // the cells, so a cell seen a hair early or late cannot lose an obstacle.
-        let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
-        let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
+        // Cell counts are at most 4096: exact in i64 and f64.
+        let edge_x = self.min[0] + (col as i64 + i64::from(step_col)) as f64 * self.cell_m;
+        let edge_y = self.min[1] + (row as i64 + i64::from(step_row)) as f64 * self.cell_m;
         ray.cell = [col, row];
         let cell = row * self.cols + col;
         ray.first = (self.starts[cell], self.starts[cell + 1]);
