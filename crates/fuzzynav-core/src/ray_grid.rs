@@ -126,11 +126,35 @@ struct Prepared {
     dt_edge: [f64; 2],
 }
 
-/// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
-#[derive(Clone, Copy, Debug)]
-struct HalfPlane {
-    p: Vec2,
-    n: Vec2,
+/// Two edges' half-planes, lane by lane: points `x` with `n·(x − p) ≤ 0` are on the
+/// obstacle's side. A polygon's edges fill pairs in order; an odd one out is paired with
+/// `p = n = 0`, whose quotient is NaN (`0 / +0`, see [`RayGrid::clip`]) and changes nothing.
+#[derive(Clone, Copy, Debug, Default)]
+struct EdgePair {
+    px: [f64; 2],
+    py: [f64; 2],
+    nx: [f64; 2],
+    ny: [f64; 2],
+}
+
+/// One step of [`RayGrid::clip`]'s interval `(t_enter, t_exit)` over the edge `(p, n)`.
+///
+/// `ray_half_planes` with selects in place of its branches on the sign of `den`, which follow
+/// the ray's direction and are no better than coin tosses to the predictor: the same quotients
+/// and the same `fmax` for the entry. Its test for a ray parallel to an edge and outside it
+/// (`den = 0`, `num < 0`) is folded into the exit: `den + 0.0` makes a zero `den` +0, so such
+/// an edge's quotient is −∞ and, taken as an exit, empties the interval; one parallel with
+/// `num > 0` gives +∞ and one along the edge's line (`num = 0`) NaN, which `fmin(t, t_exit)`
+/// drops. An exit tie keeps the other equal value, which can differ only in the sign of a
+/// zero, which `t_enter <= t_exit` ignores.
+#[inline(always)]
+fn clip_step(interval: (f64, f64), p: Vec2, n: Vec2, origin: Vec2, dir: Vec2) -> (f64, f64) {
+    let (t_enter, t_exit) = interval;
+    let num = n[0] * (p[0] - origin[0]) + n[1] * (p[1] - origin[1]);
+    let den = (n[0] * dir[0] + n[1] * dir[1]) + 0.0;
+    let t = num / den;
+    let (enter, exit) = (fmax(t_enter, t), fmin(t, t_exit));
+    (if den < 0.0 { enter } else { t_enter }, if den >= 0.0 { exit } else { t_exit })
 }
 
 /// A uniform grid over a set of convex polygons, each identified by the caller's index.
@@ -148,10 +172,11 @@ pub struct RayGrid {
     /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
     all: BoxColumns,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
+    /// (`edges` holds each polygon's edges two at a time.)
     ids: Vec<u32>,
     boxes: Vec<(Vec2, Vec2)>,
     spans: Vec<(u32, u32)>,
-    edges: Vec<HalfPlane>,
+    edges: Vec<EdgePair>,
 }
 
 /// Whether the ray enters the box `[min, max]` within `[0, best]`: [`box_entry`]'s test
@@ -188,10 +213,16 @@ impl RayGrid {
         for (id, polygon) in polygons {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             let start = grid.edges.len() as u32;
-            for (p, n) in polygon.points().iter().zip(polygon.normals()) {
+            for (i, (p, n)) in polygon.points().iter().zip(polygon.normals()).enumerate() {
                 lo = [lo[0].min(p.x), lo[1].min(p.y)];
                 hi = [hi[0].max(p.x), hi[1].max(p.y)];
-                grid.edges.push(HalfPlane { p: [p.x, p.y], n: [n.x, n.y] });
+                if i % 2 == 0 {
+                    grid.edges.push(EdgePair::default());
+                }
+                if let Some(pair) = grid.edges.last_mut() {
+                    let lane = i % 2;
+                    (pair.px[lane], pair.py[lane], pair.nx[lane], pair.ny[lane]) = (p.x, p.y, n.x, n.y);
+                }
             }
             let scale = lo[0].abs().max(lo[1].abs()).max(hi[0].abs()).max(hi[1].abs()).max(1.0);
             let pad = PAD_M * scale;
@@ -292,28 +323,40 @@ impl RayGrid {
     }
 
     /// The exact entry distance of the ray into primitive `k`, at most `best`, or infinity.
+    ///
+    /// [`clip_step`] over the edges, two at a time: even edges in lane 0, odd ones in lane 1,
+    /// which the compiler keeps in one register each (one division for two edges), then the
+    /// lanes' entries and exits combined. The largest entry and the least exit are the same
+    /// values in any order; only the sign of a zero entry can depend on it (`fmax` keeps its
+    /// second argument on a tie), so a zero entry, rare (an origin inside the polygon or on
+    /// an edge's line), is redone edge by edge in order: the same bits as before in all cases.
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let (start, end) = self.spans[k];
-        // `ray_half_planes` with selects in place of its branches on the sign of `den`, which
-        // follow the ray's direction and are no better than coin tosses to the predictor. The
-        // same quotients meet the same `fmax`/`fmin` in the same order: the same result.
-        //
-        // Its test for a ray parallel to an edge and outside it (`den = 0`, `num < 0`) is
-        // folded into the exit: `den + 0.0` makes a zero `den` +0, so such an edge's quotient
-        // is −∞ and, taken as an exit, empties the interval; one parallel with `num > 0` gives
-        // +∞ and one along the edge's line (`num = 0`) NaN, which `fmin(t, t_exit)` drops.
-        // An exit tie keeps the other equal value, which can differ only in the sign of a
-        // zero, which `t_enter <= t_exit` ignores.
-        let (mut t_enter, mut t_exit) = (0.0_f64, best);
-        for h in &self.edges[start as usize..end as usize] {
-            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
-            let den = (h.n[0] * dir[0] + h.n[1] * dir[1]) + 0.0;
-            let t = num / den;
-            let (enter, exit) = (fmax(t_enter, t), fmin(t, t_exit));
-            t_enter = if den < 0.0 { enter } else { t_enter };
-            t_exit = if den >= 0.0 { exit } else { t_exit };
+        let pairs = &self.edges[start as usize..end as usize];
+        let mut lanes = [(0.0_f64, best); 2];
+        for e in pairs {
+            lanes = std::array::from_fn(|l| clip_step(lanes[l], [e.px[l], e.py[l]], [e.nx[l], e.ny[l]], origin, dir));
         }
+        let (t_enter, t_exit) = (fmax(lanes[0].0, lanes[1].0), fmin(lanes[0].1, lanes[1].1));
+        if t_enter == 0.0 {
+            return self.clip_in_order(pairs, origin, dir, best);
+        }
+        if t_enter <= t_exit {
+            t_enter
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// [`RayGrid::clip`] one edge after another, in the polygon's order.
+    #[cold]
+    #[inline(never)]
+    fn clip_in_order(&self, pairs: &[EdgePair], origin: Vec2, dir: Vec2, best: f64) -> f64 {
+        let (t_enter, t_exit) = pairs.iter().fold((0.0_f64, best), |interval, e| {
+            (0..2)
+                .fold(interval, |interval, l| clip_step(interval, [e.px[l], e.py[l]], [e.nx[l], e.ny[l]], origin, dir))
+        });
         if t_enter <= t_exit {
             t_enter
         } else {
@@ -643,6 +686,48 @@ mod tests {
             // Parallel and inside the slab: the face across, or 0 from inside.
             assert_eq!(hit([2.0, 3.0], [0.0, -1.0]), Some(2.0));
             assert_eq!(hit([2.0, 0.5], [-0.0, 1.0]), Some(0.0));
+        }
+    }
+
+    #[test]
+    fn origins_on_edge_lines_match_the_reference_bit_for_bit() {
+        // A zero entry (an origin on an edge's line or inside) is where the order of the
+        // clip's edges could show, in the sign of the zero: the reference's, edge by edge.
+        let mut rng = Rng::new(9);
+        let hexagon: Vec<Vec2> = (0..6)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 6.0;
+                [2.0 + a.cos(), 2.0 + a.sin()]
+            })
+            .collect();
+        let pentagon: Vec<Vec2> = (0..5)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 5.0 + 0.1;
+                [2.0 + a.cos(), 2.0 + a.sin()]
+            })
+            .collect();
+        let shapes = [
+            box_polygon(1.0, -1.0, 3.0, 1.0).unwrap(),
+            convex_polygon("h", &hexagon).unwrap(),
+            convex_polygon("p", &pentagon).unwrap(),
+        ];
+        for poly in &shapes {
+            let grid = RayGrid::build([(0, poly)]);
+            let pts = poly.points();
+            let mut zeros = 0;
+            for i in 0..4000 {
+                // A point of an edge, its vertices included, or of the edge's line beyond it.
+                let (a, b) = (pts[i % pts.len()], pts[(i + 1) % pts.len()]);
+                let s = [0.0, 1.0, 0.5, rng.uniform(-0.5, 1.5)][i / pts.len() % 4];
+                let o = [a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)];
+                let ang = [0.0, 1.0, 2.0, 3.0, -1.0, -2.0, rng.uniform(-4.0, 4.0)][i % 7] * std::f64::consts::FRAC_PI_2;
+                let d = [ang.cos(), ang.sin()];
+                let want = ray_polygon(poly, o, d, 10.0);
+                let got = grid.cast_ray(o, d, 10.0).map(|h| h.1);
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "ray {i} from {o:?} dir {d:?}");
+                zeros += usize::from(want == Some(0.0));
+            }
+            assert!(zeros > 100, "only {zeros} zero entries");
         }
     }
 
