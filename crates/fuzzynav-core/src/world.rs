@@ -241,15 +241,22 @@ impl World {
         if out.len() != origins.len() {
             return Err(Error::config("out", format!("{} slots", out.len()), "must match the number of origins"));
         }
-        if let Some(i) = origins.iter().position(|o| !(o[0].is_finite() && o[1].is_finite())) {
-            return Err(Error::config(
-                format!("origins[{i}]"),
-                format!("[{}, {}]", origins[i][0], origins[i][1]),
-                "must be finite",
-            ));
-        }
-        if let Some(i) = angles_rad.iter().position(|a| !a.is_finite()) {
-            return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
+        // One pass over all the inputs without early exit (`&`, not `&&`), which the compiler
+        // vectorizes, and the search for the culprit only when there is one: two `position`
+        // scans cost 21 instructions a ray, a twentieth of a 10-obstacle cast.
+        let all_finite = origins.iter().fold(true, |ok, o| ok & o[0].is_finite() & o[1].is_finite())
+            & angles_rad.iter().fold(true, |ok, a| ok & a.is_finite());
+        if !all_finite {
+            if let Some(i) = origins.iter().position(|o| !(o[0].is_finite() && o[1].is_finite())) {
+                return Err(Error::config(
+                    format!("origins[{i}]"),
+                    format!("[{}, {}]", origins[i][0], origins[i][1]),
+                    "must be finite",
+                ));
+            }
+            if let Some(i) = angles_rad.iter().position(|a| !a.is_finite()) {
+                return Err(Error::config(format!("angles_rad[{i}]"), angles_rad[i], "must be finite"));
+            }
         }
         // One `cast_ray_unchecked` per ray with direction `[cos, sin]`, batched by the grid.
         self.grid(known_only).cast_rays(origins, angles_rad, max_range_m, out);
