@@ -14,7 +14,7 @@
 //! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
 //!
 //! Small worlds (at most `BRUTE_MAX` primitives: a room and a few obstacles) skip the grid:
-//! a ray tests every box, four at a time, which costs less than setting up the walk.
+//! a ray tests every box, two at a time, which costs less than setting up the walk.
 //!
 //! Speed comes from keeping the processor's pipeline full more than from doing less work: a
 //! ray is a chain of dependent steps, so the clip and the cell step use selects where their
@@ -37,8 +37,10 @@ const MAX_CELLS: usize = 1 << 22;
 /// 0.25 was no better and 2 or 4 were slower.
 const CELLS_PER_OBSTACLE: f64 = 0.5;
 
-/// Boxes tested together by [`BoxColumns::entered`]: the padding of its columns.
-const LANES: usize = 4;
+/// Boxes tested together by [`BoxColumns::entered`] (two f64 lanes of an SSE2 register):
+/// its columns are padded to a multiple of this, so the loop has no scalar remainder. (Four
+/// cost a pair of padding boxes a ray at 10 obstacles and 4 walls: 26 instructions.)
+const LANES: usize = 2;
 
 /// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box rather
 /// than walk the grid: at 10 obstacles and the 4 walls that took 67 ns a ray against the
