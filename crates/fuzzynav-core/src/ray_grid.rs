@@ -14,7 +14,7 @@
 //! the distance itself is the exact clip of the ray against the obstacle's edge half-planes.
 //!
 //! Small worlds (at most `BRUTE_MAX` primitives: a room and a few obstacles) skip the grid:
-//! a ray tests every box, four at a time, which costs less than setting up the walk.
+//! a ray tests every box, two at a time, which costs less than setting up the walk.
 //!
 //! Speed comes from keeping the processor's pipeline full more than from doing less work: a
 //! ray is a chain of dependent steps, so the clip and the cell step use selects where their
@@ -37,41 +37,74 @@ const MAX_CELLS: usize = 1 << 22;
 /// 0.25 was no better and 2 or 4 were slower.
 const CELLS_PER_OBSTACLE: f64 = 0.5;
 
-/// Boxes tested together in a [`Chunk`].
-const LANES: usize = 4;
+/// Boxes tested together by [`BoxColumns::entered`] (two f64 lanes of an SSE2 register):
+/// its columns are padded to a multiple of this, so the loop has no scalar remainder. (Four
+/// cost a pair of padding boxes a ray at 10 obstacles and 4 walls: 26 instructions.)
+const LANES: usize = 2;
 
-/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box,
-/// [`LANES`] at a time, rather than walk the grid: at 10 obstacles and the 4 walls that took
-/// 67 ns a ray against the walk's 92; at 50 (54 boxes) about 180 against 140, so the grid
-/// from there (the criterion bench's worlds, before batching).
+/// Up to this many primitives (one bit each in [`Prepared`]), a ray tests every box rather
+/// than walk the grid: at 10 obstacles and the 4 walls that took 67 ns a ray against the
+/// walk's 92; at 50 (54 boxes) about 180 against 140, so the grid from there (the criterion
+/// bench's worlds, before batching).
 const BRUTE_MAX: usize = 32;
 
-/// Where the padding lanes of a [`Chunk`] put their (empty) box: far beyond any world
+/// Where the padding lanes of [`BoxColumns`] put their (empty) box: far beyond any world
 /// ([`crate::world::MAX_COORDINATE_M`] is 1e6), so every ray's entry into it lies beyond its
 /// exit or is infinite. No NaN can arise: `inv` is never 0 and `FAR − origin` never 0.
 const FAR: f64 = 1e300;
 
-/// [`LANES`] primitives: their padded boxes in columns, and their indices (`u32::MAX` in
-/// padding lanes, whose box is the empty point at [`FAR`]).
-#[derive(Clone, Copy, Debug)]
-struct Chunk {
-    lo_x: [f64; LANES],
-    lo_y: [f64; LANES],
-    hi_x: [f64; LANES],
-    hi_y: [f64; LANES],
-    k: [u32; LANES],
+/// Every primitive's padded box, one column per bound, in build order, padded with empty
+/// boxes at [`FAR`] to a multiple of [`LANES`]: contiguous lanes the compiler loads and tests
+/// two at a time.
+#[derive(Clone, Debug, Default)]
+struct BoxColumns {
+    lo_x: Vec<f64>,
+    lo_y: Vec<f64>,
+    hi_x: Vec<f64>,
+    hi_y: Vec<f64>,
 }
 
-impl Chunk {
-    /// Bit `lane` set when the ray enters that lane's box within `[0, best]` ([`box_hit`]).
+impl BoxColumns {
+    /// Bit `k` set when the ray enters box `k` within `[0, best]`.
+    ///
+    /// [`box_hit`] with the ray's sign taken out of the loop: for `inv ≥ 0` the low bound's
+    /// distance is the smaller one (a rounded product is monotone in its factor), otherwise the
+    /// high one's, so the near and far columns are chosen once per ray and the per-box `fmin`
+    /// and `fmax` of each slab go. A NaN product (a subnormal direction component gives an
+    /// infinite `inv`) drops out of the `fmax`/`fmin` as in [`box_hit`]: the test only widens.
     #[inline(always)]
-    fn mask(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
-        let hit: [bool; LANES] = std::array::from_fn(|lane| {
-            let lo = [self.lo_x[lane], self.lo_y[lane]];
-            box_hit(lo, [self.hi_x[lane], self.hi_y[lane]], origin, inv, best)
-        });
-        hit.iter().enumerate().fold(0, |m, (lane, &h)| m | (u32::from(h) << lane))
+    fn entered(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
+        let (near_x, far_x) = if inv[0] >= 0.0 { (&self.lo_x, &self.hi_x) } else { (&self.hi_x, &self.lo_x) };
+        let (near_y, far_y) = if inv[1] >= 0.0 { (&self.lo_y, &self.hi_y) } else { (&self.hi_y, &self.lo_y) };
+        // One box a step into an array of 0/1 bytes, then eight bytes at a time into bits: a
+        // loop the compiler vectorizes with contiguous loads (a mask built inside the loop, by
+        // a shift per box, it vectorized across iterations with shuffles).
+        let mut hit = [0u8; BRUTE_MAX];
+        let boxes = near_x.iter().zip(near_y).zip(far_x.iter().zip(far_y));
+        for (h, ((&nx, &ny), (&fx, &fy))) in hit.iter_mut().zip(boxes) {
+            let t_in = fmax(fmax((nx - origin[0]) * inv[0], (ny - origin[1]) * inv[1]), 0.0);
+            let t_out = fmin(fmin((fx - origin[0]) * inv[0], (fy - origin[1]) * inv[1]), best);
+            *h = u8::from(t_in <= t_out);
+        }
+        hit.as_chunks::<8>().0.iter().enumerate().fold(0, |m, (i, bytes)| m | byte_bits(*bytes) << (8 * i))
     }
+}
+
+/// `floor(v)` clamped to `0..n` (`n ≥ 1`), 0 for NaN. Through `i64`: truncation of a
+/// non-negative value is its floor, a negative one clamps to 0 either way, and the conversion
+/// saturates (NaN to 0); on x86-64, f64 to i64 is one instruction and its checks, f64 to usize
+/// twice that, and i64 to f64 one where usize to f64 is a sequence.
+#[inline(always)]
+fn cell_index(v: f64, n: usize) -> usize {
+    (v as i64).clamp(0, n as i64 - 1) as usize
+}
+
+/// Eight 0/1 bytes as the low eight bits, byte `j` in bit `j`: the multiplication adds byte
+/// `j`, shifted by `56 − 7j`, into bit `56 + j`, and no other partial product reaches bits
+/// 56 to 63 (nor carries into them: they are distinct bits below 56).
+#[inline(always)]
+fn byte_bits(bytes: [u8; 8]) -> u32 {
+    (u64::from_le_bytes(bytes).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
 }
 
 /// Rays prepared together by [`RayGrid::cast_rays`] before any is traced.
@@ -95,11 +128,35 @@ struct Prepared {
     dt_edge: [f64; 2],
 }
 
-/// An edge's half-plane: points `x` with `n·(x − p) ≤ 0` are on the obstacle's side.
-#[derive(Clone, Copy, Debug)]
-struct HalfPlane {
-    p: Vec2,
-    n: Vec2,
+/// Two edges' half-planes, lane by lane: points `x` with `n·(x − p) ≤ 0` are on the
+/// obstacle's side. A polygon's edges fill pairs in order; an odd one out is paired with
+/// `p = n = 0`, whose quotient is NaN (`0 / +0`, see [`RayGrid::clip`]) and changes nothing.
+#[derive(Clone, Copy, Debug, Default)]
+struct EdgePair {
+    px: [f64; 2],
+    py: [f64; 2],
+    nx: [f64; 2],
+    ny: [f64; 2],
+}
+
+/// One step of [`RayGrid::clip`]'s interval `(t_enter, t_exit)` over the edge `(p, n)`.
+///
+/// `ray_half_planes` with selects in place of its branches on the sign of `den`, which follow
+/// the ray's direction and are no better than coin tosses to the predictor: the same quotients
+/// and the same `fmax` for the entry. Its test for a ray parallel to an edge and outside it
+/// (`den = 0`, `num < 0`) is folded into the exit: `den + 0.0` makes a zero `den` +0, so such
+/// an edge's quotient is −∞ and, taken as an exit, empties the interval; one parallel with
+/// `num > 0` gives +∞ and one along the edge's line (`num = 0`) NaN, which `fmin(t, t_exit)`
+/// drops. An exit tie keeps the other equal value, which can differ only in the sign of a
+/// zero, which `t_enter <= t_exit` ignores.
+#[inline(always)]
+fn clip_step(interval: (f64, f64), p: Vec2, n: Vec2, origin: Vec2, dir: Vec2) -> (f64, f64) {
+    let (t_enter, t_exit) = interval;
+    let num = n[0] * (p[0] - origin[0]) + n[1] * (p[1] - origin[1]);
+    let den = (n[0] * dir[0] + n[1] * dir[1]) + 0.0;
+    let t = num / den;
+    let (enter, exit) = (fmax(t_enter, t), fmin(t, t_exit));
+    (if den < 0.0 { enter } else { t_enter }, if den >= 0.0 { exit } else { t_exit })
 }
 
 /// A uniform grid over a set of convex polygons, each identified by the caller's index.
@@ -114,13 +171,14 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
-    /// Every primitive's box, in chunks, in build order, for grids of at most [`BRUTE_MAX`].
-    all: Vec<Chunk>,
+    /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
+    all: BoxColumns,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
+    /// (`edges` holds each polygon's edges two at a time.)
     ids: Vec<u32>,
     boxes: Vec<(Vec2, Vec2)>,
     spans: Vec<(u32, u32)>,
-    edges: Vec<HalfPlane>,
+    edges: Vec<EdgePair>,
 }
 
 /// Whether the ray enters the box `[min, max]` within `[0, best]`: [`box_entry`]'s test
@@ -157,10 +215,16 @@ impl RayGrid {
         for (id, polygon) in polygons {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             let start = grid.edges.len() as u32;
-            for (p, n) in polygon.points().iter().zip(polygon.normals()) {
+            for (i, (p, n)) in polygon.points().iter().zip(polygon.normals()).enumerate() {
                 lo = [lo[0].min(p.x), lo[1].min(p.y)];
                 hi = [hi[0].max(p.x), hi[1].max(p.y)];
-                grid.edges.push(HalfPlane { p: [p.x, p.y], n: [n.x, n.y] });
+                if i % 2 == 0 {
+                    grid.edges.push(EdgePair::default());
+                }
+                if let Some(pair) = grid.edges.last_mut() {
+                    let lane = i % 2;
+                    (pair.px[lane], pair.py[lane], pair.nx[lane], pair.ny[lane]) = (p.x, p.y, n.x, n.y);
+                }
             }
             let scale = lo[0].abs().max(lo[1].abs()).max(hi[0].abs()).max(hi[1].abs()).max(1.0);
             let pad = PAD_M * scale;
@@ -217,40 +281,42 @@ impl RayGrid {
         }
         grid.starts = counts;
         if n <= BRUTE_MAX {
-            grid.all = grid.chunked(&(0..n as u32).collect::<Vec<_>>());
+            grid.all = grid.columns();
         }
         grid
     }
 
-    /// The boxes of the primitives `list`, in chunks, in that order.
-    fn chunked(&self, list: &[u32]) -> Vec<Chunk> {
-        list.chunks(LANES)
-            .map(|part| {
-                let mut chunk = Chunk {
-                    lo_x: [FAR; LANES],
-                    lo_y: [FAR; LANES],
-                    hi_x: [FAR; LANES],
-                    hi_y: [FAR; LANES],
-                    k: [u32::MAX; LANES],
-                };
-                for (lane, &k) in part.iter().enumerate() {
-                    let (lo, hi) = self.boxes[k as usize];
-                    (chunk.lo_x[lane], chunk.lo_y[lane], chunk.hi_x[lane], chunk.hi_y[lane]) =
-                        (lo[0], lo[1], hi[0], hi[1]);
-                    chunk.k[lane] = k;
-                }
-                chunk
-            })
-            .collect()
+    /// The boxes of all primitives in columns, in build order.
+    fn columns(&self) -> BoxColumns {
+        let n = self.boxes.len().div_ceil(LANES) * LANES;
+        let column = |bound: fn(&(Vec2, Vec2)) -> f64| {
+            let mut col: Vec<f64> = self.boxes.iter().map(bound).collect();
+            col.resize(n, FAR);
+            col
+        };
+        BoxColumns {
+            lo_x: column(|b| b.0[0]),
+            lo_y: column(|b| b.0[1]),
+            hi_x: column(|b| b.1[0]),
+            hi_y: column(|b| b.1[1]),
+        }
     }
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
     fn cell_range(&self, lo: Vec2, hi: Vec2) -> (usize, usize, usize, usize) {
-        // Truncation of a non-negative value is its floor (and, unlike `f64::floor` on baseline
-        // x86-64, a single instruction).
-        let col = |x: f64| (fmax((x - self.min[0]) * self.inv_cell, 0.0) as usize).min(self.cols - 1);
-        let row = |y: f64| (fmax((y - self.min[1]) * self.inv_cell, 0.0) as usize).min(self.rows - 1);
-        (col(lo[0]), col(hi[0]), row(lo[1]), row(hi[1]))
+        (self.col(lo[0]), self.col(hi[0]), self.row(lo[1]), self.row(hi[1]))
+    }
+
+    /// The column of `x`, clamped to the grid (0 for NaN).
+    #[inline(always)]
+    fn col(&self, x: f64) -> usize {
+        cell_index((x - self.min[0]) * self.inv_cell, self.cols)
+    }
+
+    /// The row of `y`, clamped to the grid (0 for NaN).
+    #[inline(always)]
+    fn row(&self, y: f64) -> usize {
+        cell_index((y - self.min[1]) * self.inv_cell, self.rows)
     }
 
     /// Whether the grid holds no primitive.
@@ -259,23 +325,41 @@ impl RayGrid {
     }
 
     /// The exact entry distance of the ray into primitive `k`, at most `best`, or infinity.
+    ///
+    /// [`clip_step`] over the edges, two at a time: even edges in lane 0, odd ones in lane 1,
+    /// which the compiler keeps in one register each (one division for two edges), then the
+    /// lanes' entries and exits combined. The largest entry and the least exit are the same
+    /// values in any order; only the sign of a zero entry can depend on it (`fmax` keeps its
+    /// second argument on a tie), so a zero entry, rare (an origin inside the polygon or on
+    /// an edge's line), is redone edge by edge in order: the same bits as before in all cases.
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let (start, end) = self.spans[k];
-        // `ray_half_planes` with selects in place of its branches on the sign of `den`, which
-        // follow the ray's direction and are no better than coin tosses to the predictor. The
-        // same quotients meet the same `fmax`/`fmin` in the same order: the same result.
-        let (mut t_enter, mut t_exit, mut outside) = (0.0_f64, best, false);
-        for h in &self.edges[start as usize..end as usize] {
-            let num = h.n[0] * (h.p[0] - origin[0]) + h.n[1] * (h.p[1] - origin[1]);
-            let den = h.n[0] * dir[0] + h.n[1] * dir[1];
-            let t = num / den;
-            let (enter, exit) = (fmax(t_enter, t), fmin(t_exit, t));
-            t_enter = if den < 0.0 { enter } else { t_enter };
-            t_exit = if den > 0.0 { exit } else { t_exit };
-            outside |= den == 0.0 && num < 0.0;
+        let pairs = &self.edges[start as usize..end as usize];
+        let mut lanes = [(0.0_f64, best); 2];
+        for e in pairs {
+            lanes = std::array::from_fn(|l| clip_step(lanes[l], [e.px[l], e.py[l]], [e.nx[l], e.ny[l]], origin, dir));
         }
-        if t_enter <= t_exit && !outside {
+        let (t_enter, t_exit) = (fmax(lanes[0].0, lanes[1].0), fmin(lanes[0].1, lanes[1].1));
+        if t_enter == 0.0 {
+            return self.clip_in_order(pairs, origin, dir, best);
+        }
+        if t_enter <= t_exit {
+            t_enter
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// [`RayGrid::clip`] one edge after another, in the polygon's order.
+    #[cold]
+    #[inline(never)]
+    fn clip_in_order(&self, pairs: &[EdgePair], origin: Vec2, dir: Vec2, best: f64) -> f64 {
+        let (t_enter, t_exit) = pairs.iter().fold((0.0_f64, best), |interval, e| {
+            (0..2)
+                .fold(interval, |interval, l| clip_step(interval, [e.px[l], e.py[l]], [e.nx[l], e.ny[l]], origin, dir))
+        });
+        if t_enter <= t_exit {
             t_enter
         } else {
             f64::INFINITY
@@ -346,24 +430,24 @@ impl RayGrid {
         let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
         let mut ray = Prepared { origin, dir, inv, max_t, ..Prepared::default() };
         if self.ids.len() <= BRUTE_MAX {
-            ray.boxes_entered =
-                self.all.iter().enumerate().fold(0, |m, (i, chunk)| m | chunk.mask(origin, inv, max_t) << (LANES * i));
+            ray.boxes_entered = self.all.entered(origin, inv, max_t);
             return ray;
         }
         let t_start = box_entry(self.min, self.max, origin, inv, max_t);
         ray.misses_grid = t_start == f64::INFINITY;
-        // For a ray that misses the grid `p` is NaN or infinite; `cell_range` still gives
+        // For a ray that misses the grid `p` is NaN or infinite; `col` and `row` still give
         // cells in range, and they are never visited.
         let p = [origin[0] + t_start * dir[0], origin[1] + t_start * dir[1]];
-        let (col, _, row, _) = self.cell_range(p, p);
+        let (col, row) = (self.col(p[0]), self.row(p[1]));
         let step_col = inv[0] >= 0.0;
         let step_row = inv[1] >= 0.0;
         // Where the ray leaves the first cell across a column and a row line, and how much
         // farther each next line is (Amanatides & Woo). Summing the steps drifts by ulps of
         // the world's size over a walk, far below the 1e-9 m padding of the boxes listed in
         // the cells, so a cell seen a hair early or late cannot lose an obstacle.
-        let edge_x = self.min[0] + (col + usize::from(step_col)) as f64 * self.cell_m;
-        let edge_y = self.min[1] + (row + usize::from(step_row)) as f64 * self.cell_m;
+        // Cell counts are at most 4096: exact in i64 and f64.
+        let edge_x = self.min[0] + (col as i64 + i64::from(step_col)) as f64 * self.cell_m;
+        let edge_y = self.min[1] + (row as i64 + i64::from(step_row)) as f64 * self.cell_m;
         ray.cell = [col, row];
         let cell = row * self.cols + col;
         ray.first = (self.starts[cell], self.starts[cell + 1]);
@@ -577,6 +661,75 @@ mod tests {
                 })
                 .collect();
             assert_eq!(got, expect);
+        }
+    }
+
+    #[test]
+    fn rays_parallel_to_edges() {
+        // One box (the all-boxes path) and 40 (the grid), the box [1, 3] × [-1, 1] first.
+        for extra in [0, 39] {
+            let mut polys = vec![box_polygon(1.0, -1.0, 3.0, 1.0).unwrap()];
+            polys.extend((0..extra).map(|i| {
+                let x = 10.0 + i as f64;
+                box_polygon(x, 10.0, x + 0.5, 10.5).unwrap()
+            }));
+            let grid = RayGrid::build(polys.iter().enumerate());
+            let hit = |o: Vec2, d: Vec2| grid.cast_ray(o, d, 10.0).map(|h| h.1);
+            // Along the top and bottom edges' lines, also with a negative zero component.
+            assert_eq!(hit([0.0, 1.0], [1.0, 0.0]), Some(1.0));
+            assert_eq!(hit([0.0, 1.0], [1.0, -0.0]), Some(1.0));
+            assert_eq!(hit([0.0, -1.0], [1.0, 0.0]), Some(1.0));
+            assert_eq!(hit([4.0, -1.0], [-1.0, -0.0]), Some(1.0));
+            // Parallel and just outside: a miss, on either side, whatever the zero's sign.
+            assert_eq!(hit([0.0, 1.0 + 1e-12], [1.0, 0.0]), None);
+            assert_eq!(hit([0.0, -1.0 - 1e-12], [1.0, -0.0]), None);
+            assert_eq!(hit([0.5, 2.0], [0.0, -1.0]), None);
+            assert_eq!(hit([3.5, -2.0], [-0.0, 1.0]), None);
+            // Parallel and inside the slab: the face across, or 0 from inside.
+            assert_eq!(hit([2.0, 3.0], [0.0, -1.0]), Some(2.0));
+            assert_eq!(hit([2.0, 0.5], [-0.0, 1.0]), Some(0.0));
+        }
+    }
+
+    #[test]
+    fn origins_on_edge_lines_match_the_reference_bit_for_bit() {
+        // A zero entry (an origin on an edge's line or inside) is where the order of the
+        // clip's edges could show, in the sign of the zero: the reference's, edge by edge.
+        let mut rng = Rng::new(9);
+        let hexagon: Vec<Vec2> = (0..6)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 6.0;
+                [2.0 + a.cos(), 2.0 + a.sin()]
+            })
+            .collect();
+        let pentagon: Vec<Vec2> = (0..5)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 5.0 + 0.1;
+                [2.0 + a.cos(), 2.0 + a.sin()]
+            })
+            .collect();
+        let shapes = [
+            box_polygon(1.0, -1.0, 3.0, 1.0).unwrap(),
+            convex_polygon("h", &hexagon).unwrap(),
+            convex_polygon("p", &pentagon).unwrap(),
+        ];
+        for poly in &shapes {
+            let grid = RayGrid::build([(0, poly)]);
+            let pts = poly.points();
+            let mut zeros = 0;
+            for i in 0..4000 {
+                // A point of an edge, its vertices included, or of the edge's line beyond it.
+                let (a, b) = (pts[i % pts.len()], pts[(i + 1) % pts.len()]);
+                let s = [0.0, 1.0, 0.5, rng.uniform(-0.5, 1.5)][i / pts.len() % 4];
+                let o = [a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)];
+                let ang = [0.0, 1.0, 2.0, 3.0, -1.0, -2.0, rng.uniform(-4.0, 4.0)][i % 7] * std::f64::consts::FRAC_PI_2;
+                let d = [ang.cos(), ang.sin()];
+                let want = ray_polygon(poly, o, d, 10.0);
+                let got = grid.cast_ray(o, d, 10.0).map(|h| h.1);
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "ray {i} from {o:?} dir {d:?}");
+                zeros += usize::from(want == Some(0.0));
+            }
+            assert!(zeros > 100, "only {zeros} zero entries");
         }
     }
 
