@@ -179,8 +179,10 @@ def check_contact(contact: Contact, ccw: NDArray[np.float64], q: NDArray[np.floa
             offset = offset / np.abs(offset).max()
             # The reference's nearest point carries rounding of ~1e-16 x the coordinates, so the
             # direction of a tiny offset is only that good (a centre 1e-9 m off an edge: 2e-7).
-            rounding = 1e-14 * (1.0 + float(np.abs(q).max())) / near.distances[i]
-            expected.append((offset / np.hypot(*offset), 1e-7 + rounding))
+            # Python floats, floored: an offset of 5e-324 m would overflow the division (any
+            # direction is within 2 of the normal, so the tolerance stops there).
+            rounding = 1e-14 * (1.0 + float(np.abs(q).max())) / max(float(near.distances[i]), 1e-300)
+            expected.append((offset / np.hypot(*offset), min(1e-7 + rounding, 2.0)))
         if near.signed_distance <= TOL:
             expected.append((near.normals[i], 1e-7))
         ok = ok or any(bool(np.hypot(*(normal - e)) <= tol) for e, tol in expected)
@@ -291,6 +293,14 @@ def worlds(
         known.append(k)
     return world, verts, known
 
+
+def test_contact_a_subnormal_distance_off_a_face_is_checked_without_overflow() -> None:
+    # Hypothesis found a centre 5e-324 m from the boundary; the reference must cope with it.
+    world = World(4.0, 4.0)
+    q = np.array([1.0, 5e-324])
+    contacts = world.contacts_disk(1.0, 5e-324, 0.5)
+    assert [c.obstacle for c in contacts] == [0]
+    check_contact(contacts[0], walls(4.0, 4.0)[0], q, 0.5)
 
 @settings(max_examples=150, deadline=None)
 @given(st.data())
