@@ -281,10 +281,35 @@ def _place(
             continue
         if any(_box_point_distance(box, q) < p.clearance_m for q in (start, goal)):
             continue
-        if any(_box_gap(box, other) < p.min_gap_m for other in others):
+        if not _keeps_gap(box, others, p.min_gap_m):
             continue
         return box
     return None
+
+
+def _keeps_gap(box: Box, others: list[Box], gap_m: float) -> bool:
+    """Whether ``_box_gap(box, other) >= gap_m`` for every other box.
+
+    The generator's innermost loop (a world's 68 boxes take thousands of candidates): the gap
+    inlined, and its hypot skipped when one axis alone is already ``gap_m`` apart (the
+    Euclidean gap is at least either axis's).
+    """
+    x0, y0, x1, y1 = box
+    for a0, b0, a1, b1 in others:
+        # max(x0 - a1, a0 - x1, 0.0) without the call, and the same for y.
+        dx = x0 - a1
+        if a0 - x1 > dx:
+            dx = a0 - x1
+        if dx >= gap_m:
+            continue
+        dy = y0 - b1
+        if b0 - y1 > dy:
+            dy = b0 - y1
+        if dy >= gap_m:
+            continue
+        if math.hypot(max(dx, 0.0), max(dy, 0.0)) < gap_m:
+            return False
+    return True
 
 
 def _inside(box: Box, margin: float, w: float, h: float) -> bool:
