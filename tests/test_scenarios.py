@@ -5,7 +5,7 @@ import itertools
 import math
 
 import pytest
-from fuzzynav import ConfigError, Scenario, plan
+from fuzzynav import ConfigError, Scenario, World, plan
 from fuzzynav.scenarios import BODY_RADIUS_M, GeneratorParams, _draw, generate
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -140,3 +140,22 @@ def test_default_world_has_walls_and_boxes() -> None:
 def test_bad_parameters_name_the_field(kwargs: dict[str, object], field: str) -> None:
     with pytest.raises(ConfigError, match=field):
         generate(**kwargs)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("cell_m", [0.0, -0.1, math.nan, math.inf])
+def test_scenario_refuses_a_bad_cell_size_at_once(cell_m: float) -> None:
+    # The known grid is rasterized on first use, but a bad cell size is refused up front.
+    with pytest.raises(ConfigError, match=r"^cell_m = "):
+        Scenario(World(5.0, 5.0), (1.0, 1.0), (4.0, 4.0), cell_m=cell_m)
+
+
+def test_scenario_rasterizes_its_known_grid_once() -> None:
+    world = World(5.0, 5.0)
+    world.add_box(2.0, 2.0, 3.0, 3.0, known=True)
+    world.add_box(0.5, 3.5, 1.0, 4.0, known=False)
+    scenario = Scenario(world, (1.0, 1.0), (4.0, 4.0), cell_m=0.25)
+    grid = scenario.known_grid
+    assert scenario.known_grid is grid
+    assert grid.cell_m == 0.25
+    assert (grid.occupied == world.rasterize(0.25, known_only=True).occupied).all()
+    assert grid.occupied.sum() == 16

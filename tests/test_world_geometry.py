@@ -302,6 +302,7 @@ def test_contact_a_subnormal_distance_off_a_face_is_checked_without_overflow() -
     assert [c.obstacle for c in contacts] == [0]
     check_contact(contacts[0], walls(4.0, 4.0)[0], q, 0.5)
 
+
 @settings(max_examples=150, deadline=None)
 @given(st.data())
 def test_disk_contacts_match_brute_force(data: st.DataObject) -> None:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 
 from fuzzynav._fuzzynav import ConfigError, GridMap, World
 
@@ -27,7 +28,6 @@ class Scenario:
     goal_xy: tuple[float, float]
     start_theta_rad: float | None = None
     cell_m: float = 0.1
-    known_grid: GridMap = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         x0, y0, x1, y1 = self.world.bounds
@@ -40,7 +40,16 @@ class Scenario:
         object.__setattr__(self, "goal_xy", (float(self.goal_xy[0]), float(self.goal_xy[1])))
         if self.start_theta_rad is not None and not math.isfinite(self.start_theta_rad):
             raise ConfigError(f"start_theta_rad = {self.start_theta_rad!r}: must be finite")
-        object.__setattr__(self, "known_grid", self.world.rasterize(self.cell_m, known_only=True))
+        if not (isinstance(self.cell_m, int | float) and math.isfinite(self.cell_m) and self.cell_m > 0):
+            raise ConfigError(f"cell_m = {self.cell_m!r}: expected a finite number > 0")
+
+    @cached_property
+    def known_grid(self) -> GridMap:
+        """The robot's map: the world's known obstacles rasterized at ``cell_m``.
+
+        Rasterized on first use (the Bug baselines never use it), then kept.
+        """
+        return self.world.rasterize(self.cell_m, known_only=True)
 
     @property
     def start_pose(self) -> tuple[float, float, float]:
