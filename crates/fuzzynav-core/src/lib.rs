@@ -20,6 +20,7 @@ pub mod map_yaml;
 pub mod nf1;
 pub mod nomad200;
 pub mod plan;
+mod ray_cost;
 pub mod ray_grid;
 pub mod rng;
 pub mod simulator;

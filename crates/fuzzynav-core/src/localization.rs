@@ -48,7 +48,9 @@
 use crate::error::{finite, positive, show, Error, Result};
 use crate::grid_map::{GridMap, OCCUPIED};
 use crate::nomad200::{ray_offsets, Nomad200, Pose};
+use crate::ray_cost::{Envelope, RayModel, ScanCost};
 use crate::world::World;
+use std::collections::HashSet;
 use std::f64::consts::TAU;
 
 /// The search and decision parameters; `Default` gives the documented values.
@@ -188,6 +190,8 @@ pub struct Localizer {
     /// The known grid as exact geometry (its occupied cells merged into boxes), for the
     /// ray-cast refinement.
     world: World,
+    /// The sensor rings and the constants of the ray-cast cost.
+    rays: RayModel,
     params: LocalizerParams,
     /// Distance (m) from each cell corner to the obstacle boundary, (rows + 1) × (cols + 1),
     /// row-major, corner row 0 at the bottom.
@@ -365,7 +369,9 @@ impl Localizer {
                 })
                 .collect()
         };
+        let map_sigma2 = (cell_m * MAP_SIGMA_CELLS).powi(2);
         let mut loc = Localizer {
+            rays: RayModel::new(robot, params.robust_cutoff_m, map_sigma2),
             sonar_rays: rays(robot.sonar_count, robot.sonar_cone_rad, robot.sonar_rays),
             ir_rays: rays(robot.ir_count, robot.ir_beam_rad, robot.ir_rays),
             sonar_mounts: dirs(robot.sonar_count),
@@ -580,31 +586,25 @@ impl Localizer {
         true
     }
 
-    /// The ray-cast cost of `pose`: per sensor, `w·min((r − r̂)², τ²)` with `r̂` the noise-free
-    /// reading [`Nomad200::predict`] gives against the map's geometry (max-range readings
-    /// included: the map predicting a hit where the sensor saw none costs as much as a miss).
-    fn raycast_cost(&self, pose: Pose, sonar_m: &[f64], ir_m: &[f64]) -> Result<f64> {
-        let rb = &self.robot;
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let map_sigma2 = (self.cell_m * MAP_SIGMA_CELLS).powi(2);
-        let predicted = rb.predict_ranges(&self.world, pose, true)?;
-        let term = |r: f64, p: f64, sigma: f64| (r - p).powi(2).min(tau2) / (sigma * sigma + map_sigma2);
-        let sonar: f64 = sonar_m
-            .iter()
-            .zip(&predicted.sonar_m)
-            .map(|(&r, &p)| term(r, p, rb.sonar_noise_m + rb.sonar_noise_per_m * r))
-            .sum();
-        let ir: f64 = ir_m.iter().zip(&predicted.ir_m).map(|(&r, &p)| term(r, p, rb.ir_noise_m)).sum();
-        Ok(sonar + ir)
-    }
-
     /// The ray-cast refinement from `start`: the best of a small grid (±0.06 m in 0.03 m,
     /// ±6° in 1.5°), then a pattern search (±step on each axis, halving the steps when no
     /// move improves) down to 4 mm and 0.2°, never farther than 0.15 m and 8° from `start`
     /// (at most 400 poses). Returns the pose and the poses scored.
-    fn raycast_refine(&self, start: Pose, sonar_m: &[f64], ir_m: &[f64]) -> Result<(Pose, usize)> {
-        let mut best = (self.raycast_cost(start, sonar_m, ir_m)?, start);
+    ///
+    /// Only whether a pose beats the best so far matters here, so each is scored only as far
+    /// as decides that ([`ScanCost::cost_below`]), and a pose the pattern search comes back to
+    /// is not scored again (it could not beat the best: it was no better than the best then).
+    /// Both count in the poses scored as before.
+    fn raycast_refine(&self, start: Pose, scan: &ScanCost) -> Result<(Pose, usize)> {
+        let (reach_xy_m, reach_theta_rad) = (0.15, 8f64.to_radians());
+        let envelope = Envelope { centre: start, radius_m: reach_xy_m, heading_rad: reach_theta_rad };
+        let scan = scan.near(&self.world, envelope);
+        let full = scan.cost_below(&self.world, start, f64::INFINITY)?;
+        let mut best = (full.unwrap_or(f64::INFINITY), start);
         let mut scored = 1;
+        let mut seen: HashSet<[u64; 3]> = HashSet::new();
+        let key = |p: Pose| p.map(f64::to_bits);
+        seen.insert(key(start));
         let (sxy, sth) = (0.03, 1.5f64.to_radians());
         for k in -4i32..=4 {
             for j in -2i32..=2 {
@@ -613,10 +613,11 @@ impl Localizer {
                         continue;
                     }
                     let pose = [start[0] + i as f64 * sxy, start[1] + j as f64 * sxy, start[2] + k as f64 * sth];
-                    let c = self.raycast_cost(pose, sonar_m, ir_m)?;
                     scored += 1;
-                    if c < best.0 {
-                        best = (c, pose);
+                    if seen.insert(key(pose)) {
+                        if let Some(c) = scan.cost_below(&self.world, pose, best.0)? {
+                            best = (c, pose);
+                        }
                     }
                 }
             }
@@ -634,14 +635,16 @@ impl Localizer {
                 [0.0, 0.0, -sth],
             ] {
                 let pose = [centre[0] + step[0], centre[1] + step[1], centre[2] + step[2]];
-                if (pose[0] - start[0]).hypot(pose[1] - start[1]) > 0.15
-                    || (pose[2] - start[2]).abs() > 8f64.to_radians()
+                if (pose[0] - start[0]).hypot(pose[1] - start[1]) > reach_xy_m
+                    || (pose[2] - start[2]).abs() > reach_theta_rad
                 {
                     continue;
                 }
-                let c = self.raycast_cost(pose, sonar_m, ir_m)?;
                 scored += 1;
-                if c < best.0 {
+                if !seen.insert(key(pose)) {
+                    continue;
+                }
+                if let Some(c) = scan.cost_below(&self.world, pose, best.0)? {
                     best = (c, pose);
                     moved = true;
                 }
@@ -684,6 +687,7 @@ impl Localizer {
         Self::check_ranges("ir_m", ir_m, "ir_count", rb.ir_count, rb.ir_max_range_m)?;
         let p = &self.params;
         let model = self.local_model(sonar_m, ir_m);
+        let scan = self.rays.scan(sonar_m, ir_m);
         let hits = model.len();
         let not_found = |reason: String, cluster_size: usize, quality: f64, candidates: usize, margin: f64| {
             Localization { pose: believed, found: false, cluster_size, quality, candidates, hits, margin, reason }
@@ -756,7 +760,8 @@ impl Localizer {
                     continue;
                 }
                 let m = mean(&clusters[c].1);
-                scored_means.push((self.raycast_cost(m, sonar_m, ir_m)?, c, m));
+                let cost = scan.cost_below(&self.world, m, f64::INFINITY)?.unwrap_or(f64::INFINITY);
+                scored_means.push((cost, c, m));
                 candidates += 1;
             }
             let Some(&(win_cost, winner, win_mean)) = scored_means.iter().min_by(|a, b| a.0.total_cmp(&b.0)) else {
@@ -788,7 +793,7 @@ impl Localizer {
             sth /= 4.0;
         }
         if p.raycast_refine {
-            let (pose, scored) = self.raycast_refine(best, sonar_m, ir_m)?;
+            let (pose, scored) = self.raycast_refine(best, &scan)?;
             best = pose;
             candidates += scored;
         }
