@@ -212,6 +212,75 @@ pub struct Localizer {
     ir_mounts: Vec<[f64; 2]>,
 }
 
+/// A rotated point's lattice index and bilinear weights ([`Localizer::shifted_lookups`]).
+type Lookup = (usize, [f64; 4]);
+
+/// One heading of a grid search: its theta, and those of the readings' points rotated to it
+/// that can matter, as `lookups` when the grid's step is whole cells (`shifted`), else as
+/// points (`near`); reading `r`'s are at `kept[r]..kept[r + 1]`.
+struct Heading {
+    theta: f64,
+    shifted: bool,
+    lookups: Vec<Lookup>,
+    near: Vec<[f64; 2]>,
+    kept: Vec<usize>,
+}
+
+/// Relative slack of the bound on a point's distance over a grid's translations: far above
+/// the rounding of the distance field and of the translated coordinates.
+const NEAR_SLACK: f64 = 1e-9;
+
+/// What a grid search keeps of the poses it scores ([`Localizer::score_grid`]); `index` is a
+/// pose's place in the grid order.
+trait Keep {
+    /// Whether to score the grid's centre before the others (its index stays its own).
+    fn centre_first(&self) -> bool {
+        false
+    }
+    /// A pose whose cost reaches this is of no interest (infinity: every pose is).
+    fn limit(&self, index: usize) -> f64;
+    /// A pose and its cost, below its limit.
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize);
+}
+
+/// Every pose, in grid order.
+impl Keep for Vec<(f64, Pose)> {
+    fn limit(&self, _: usize) -> f64 {
+        f64::INFINITY
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, _: usize) {
+        self.push((cost, pose));
+    }
+}
+
+/// The first pose of least cost in grid order: what `min_by(total_cmp)` over every pose in
+/// grid order gives, the least (cost, index). Costs are sums of non-negative terms from +0,
+/// never NaN or −0, so `<` orders them as `total_cmp` does. The centre goes first: it is the
+/// previous level's best, so its cost drops most of the others early.
+#[derive(Default)]
+struct Least {
+    best: Option<(f64, Pose, usize)>,
+}
+
+impl Keep for Least {
+    fn centre_first(&self) -> bool {
+        true
+    }
+    fn limit(&self, index: usize) -> f64 {
+        match self.best {
+            None => f64::INFINITY,
+            // A pose before the best in grid order wins a tie, so only a greater cost drops it.
+            Some((c, _, at)) if index < at => c.next_up(),
+            Some((c, _, _)) => c,
+        }
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize) {
+        if cost < self.limit(index) {
+            self.best = Some((cost, pose, index));
+        }
+    }
+}
+
 /// The 1-D squared distance transform of `f` (Felzenszwalb & Huttenlocher 2012) into `d`;
 /// `v` and `z` are scratch of `f.len()` and `f.len() + 1`.
 fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
@@ -418,12 +487,15 @@ impl Localizer {
     pub fn distance_m(&self, x: f64, y: f64) -> f64 {
         let u = (x - self.origin_xy[0]) * self.inv_cell;
         let v = (y - self.origin_xy[1]) * self.inv_cell;
-        let uc = u.clamp(0.0, self.cols as f64);
-        let vc = v.clamp(0.0, self.rows as f64);
+        // Through i64, the same numbers as through usize (`uc`, `vc`, `i`, `j` are small and
+        // non-negative) in fewer instructions: x86-64 converts signed integers natively.
+        let uc = u.clamp(0.0, self.cols as i64 as f64);
+        let vc = v.clamp(0.0, self.rows as i64 as f64);
         let extra = if uc != u || vc != v { (u - uc).hypot(v - vc) * self.cell_m } else { 0.0 };
-        let j = (uc as usize).min(self.cols - 1);
-        let i = (vc as usize).min(self.rows - 1);
+        let j = (uc as i64).min(self.cols as i64 - 1);
+        let i = (vc as i64).min(self.rows as i64 - 1);
         let (fu, fv) = (uc - j as f64, vc - i as f64);
+        let (i, j) = (i as usize, j as usize);
         let w = self.cols + 1;
         let f = &self.field;
         let (a, b) = (f[i * w + j], f[i * w + j + 1]);
@@ -477,113 +549,150 @@ impl Localizer {
         out
     }
 
-    /// Scores every pose `centre + (i·sxy, j·sxy, k·sth)` for |i|, |j| ≤ nxy, |k| ≤ nth; returns
-    /// (cost, pose) in the order k, j, i.
+    /// Scores every pose `centre + (i·sxy, j·sxy, k·sth)` for |i|, |j| ≤ nxy, |k| ≤ nth and
+    /// offers each to `keep` with its cost, in the order k, j, i (with [`Keep::centre_first`],
+    /// the centre first, then the others in that order). A pose whose readings' running sum
+    /// reaches `keep`'s limit is dropped there (the sum can only grow), never offered.
     fn score_grid(
         &self,
         model: &[Reading],
         centre: Pose,
         (nxy, sxy): (usize, f64),
         (nth, sth): (usize, f64),
-        out: &mut Vec<(f64, Pose)>,
+        keep: &mut impl Keep,
     ) {
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let mut rotated: Vec<[f64; 2]> = Vec::new();
+        let tau = self.params.robust_cutoff_m;
+        let tau2 = tau * tau;
         let mut starts: Vec<usize> = Vec::with_capacity(model.len() + 1);
-        let (nxy_i, nth_i) = (nxy as i64, nth as i64);
-        for k in -nth_i..=nth_i {
-            let theta = centre[2] + k as f64 * sth;
-            let (s, c) = theta.sin_cos();
-            rotated.clear();
-            starts.clear();
-            for reading in model {
-                starts.push(rotated.len());
-                rotated.extend(reading.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]));
-            }
-            starts.push(rotated.len());
-            if self.score_shifted(model, &rotated, &starts, [centre[0], centre[1], theta], (nxy, sxy), out) {
-                continue;
-            }
-            for j in -nxy_i..=nxy_i {
-                let y = centre[1] + j as f64 * sxy;
-                for i in -nxy_i..=nxy_i {
-                    let x = centre[0] + i as f64 * sxy;
-                    let mut cost = 0.0;
-                    for (w, reading) in starts.windows(2).zip(model) {
-                        let mut best = tau2;
-                        for p in &rotated[w[0]..w[1]] {
-                            let d = self.distance_m(x + p[0], y + p[1]);
-                            best = best.min(d * d);
+        starts.push(0);
+        for reading in model {
+            starts.push(starts[starts.len() - 1] + reading.points.len());
+        }
+        let cells = self.whole_cells(sxy);
+        let pw = self.cols + 1 + 2 * PAD_CELLS;
+        let f = &self.padded;
+        let headings: Vec<Heading> = (-(nth as i64)..=nth as i64)
+            .map(|k| {
+                let theta = centre[2] + k as f64 * sth;
+                let (s, c) = theta.sin_cos();
+                let rotated: Vec<[f64; 2]> = model
+                    .iter()
+                    .flat_map(|r| r.points.iter().map(move |p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]))
+                    .collect();
+                // Only the points that can come within τ of the map at some translation: a
+                // point farther than τ at every one cannot lower `min(d², τ²)`. Both ways of
+                // computing the distance are 1-Lipschitz along each axis (bilinear between
+                // corners that differ by at most a cell; `distance_m` adds the distance to the
+                // grid beyond it), and a translation moves a point by at most `reach` in x plus
+                // y from the centre's.
+                let reach = 2.0 * nxy as f64 * sxy;
+                let can_matter = |d: f64| d - reach - NEAR_SLACK * (1.0 + d.abs() + reach) < tau;
+                let mut h = Heading { theta, shifted: false, lookups: Vec::new(), near: Vec::new(), kept: vec![0] };
+                if let Some(all) = cells.and_then(|_| self.shifted_lookups(&rotated, centre, (nxy, sxy))) {
+                    h.shifted = true;
+                    let centre_shift = cells.map_or(0, |k| nxy * k * pw + nxy * k);
+                    for w in starts.windows(2) {
+                        for &(base, wt) in &all[w[0]..w[1]] {
+                            let b = base + centre_shift;
+                            let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                            if can_matter(d) {
+                                h.lookups.push((base, wt));
+                            }
                         }
-                        cost += reading.weight * best;
+                        h.kept.push(h.lookups.len());
                     }
-                    out.push((cost, [x, y, theta]));
+                } else {
+                    for w in starts.windows(2) {
+                        for &p in &rotated[w[0]..w[1]] {
+                            if can_matter(self.distance_m(centre[0] + p[0], centre[1] + p[1])) {
+                                h.near.push(p);
+                            }
+                        }
+                        h.kept.push(h.near.len());
+                    }
+                }
+                h
+            })
+            .collect();
+        let n = 2 * nxy + 1;
+        let first = keep.centre_first().then_some((nth, nxy, nxy));
+        let mut score = |kk: usize, jj: usize, ii: usize| {
+            let h = &headings[kk];
+            let index = (kk * n + jj) * n + ii;
+            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
+            let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
+            let limit = keep.limit(index);
+            let mut cost = 0.0;
+            for (w, reading) in h.kept.windows(2).zip(model) {
+                let mut best = tau2;
+                if h.shifted {
+                    let shift = cells.map_or(0, |k| jj * k * pw + ii * k);
+                    for &(base, wt) in &h.lookups[w[0]..w[1]] {
+                        let b = base + shift;
+                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                        best = best.min(d * d);
+                    }
+                } else {
+                    for p in &h.near[w[0]..w[1]] {
+                        let d = self.distance_m(x + p[0], y + p[1]);
+                        best = best.min(d * d);
+                    }
+                }
+                cost += reading.weight * best;
+                if cost >= limit {
+                    return;
+                }
+            }
+            keep.offer(cost, [x, y, h.theta], index);
+        };
+        if let Some((kk, jj, ii)) = first {
+            score(kk, jj, ii);
+        }
+        for kk in 0..=2 * nth {
+            for jj in 0..n {
+                for ii in 0..n {
+                    if first != Some((kk, jj, ii)) {
+                        score(kk, jj, ii);
+                    }
                 }
             }
         }
     }
 
-    /// [`Localizer::score_grid`]'s inner loops for one heading when the step is a whole number
-    /// of cells: every translation then shifts each point by whole cells, so its bilinear
-    /// weights are computed once and a lookup is four loads of the padded lattice. Returns
-    /// false (scoring nothing) when the step is not whole or a point would leave the lattice.
-    fn score_shifted(
-        &self,
-        model: &[Reading],
-        rotated: &[[f64; 2]],
-        starts: &[usize],
-        centre: Pose,
-        (nxy, sxy): (usize, f64),
-        out: &mut Vec<(f64, Pose)>,
-    ) -> bool {
+    /// The step `sxy` in cells when it is a whole number of them (and the padded lattice
+    /// exists): then every translation of the grid shifts a point by whole cells.
+    fn whole_cells(&self, sxy: f64) -> Option<usize> {
         let cells = sxy * self.inv_cell;
         let k = cells.round();
-        if k < 1.0 || (cells - k).abs() > 1e-9 || self.padded.is_empty() {
-            return false;
-        }
-        let k = k as usize;
+        (k >= 1.0 && (cells - k).abs() <= 1e-9 && !self.padded.is_empty()).then_some(k as usize)
+    }
+
+    /// For a grid whose step is whole cells ([`Localizer::whole_cells`]): per rotated point,
+    /// the padded lattice's index of its cell's lower-left corner at the grid's first
+    /// translation and its four bilinear weights, computed once for every translation, so a
+    /// lookup is four loads. `None` when a point would leave the lattice.
+    fn shifted_lookups(&self, rotated: &[[f64; 2]], centre: Pose, (nxy, sxy): (usize, f64)) -> Option<Vec<Lookup>> {
+        let k = self.whole_cells(sxy)?;
         let (pw, ph) = (self.cols + 1 + 2 * PAD_CELLS, self.rows + 1 + 2 * PAD_CELLS);
         let span = 2 * nxy * k;
         let (x0, y0) = (centre[0] - nxy as f64 * sxy, centre[1] - nxy as f64 * sxy);
         let pad = PAD_CELLS as f64;
-        // Per point: the lattice index of its cell's lower-left corner at the first
-        // translation, and its four bilinear weights.
-        let mut lookups: Vec<(usize, [f64; 4])> = Vec::with_capacity(rotated.len());
+        let mut lookups: Vec<Lookup> = Vec::with_capacity(rotated.len());
         for p in rotated {
             let u = (x0 + p[0] - self.origin_xy[0]) * self.inv_cell + pad;
             let v = (y0 + p[1] - self.origin_xy[1]) * self.inv_cell + pad;
             // In floats first: a far-off pose must not saturate or wrap an index.
             if !(u >= 0.0 && v >= 0.0 && u + ((span + 1) as f64) < pw as f64 && v + ((span + 1) as f64) < ph as f64) {
-                return false;
+                return None;
             }
             let (j, i) = (u as usize, v as usize);
             if j + span + 1 >= pw || i + span + 1 >= ph {
-                return false;
+                return None;
             }
             let (fu, fv) = (u - j as f64, v - i as f64);
             lookups.push((i * pw + j, [(1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv]));
         }
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let f = &self.padded;
-        for jj in 0..=2 * nxy {
-            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
-            for ii in 0..=2 * nxy {
-                let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
-                let shift = jj * k * pw + ii * k;
-                let mut cost = 0.0;
-                for (w, reading) in starts.windows(2).zip(model) {
-                    let mut best = tau2;
-                    for &(base, wt) in &lookups[w[0]..w[1]] {
-                        let b = base + shift;
-                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
-                        best = best.min(d * d);
-                    }
-                    cost += reading.weight * best;
-                }
-                out.push((cost, [x, y, centre[2]]));
-            }
-        }
-        true
+        Some(lookups)
     }
 
     /// The ray-cast refinement from `start`: the best of a small grid (±0.06 m in 0.03 m,
@@ -783,10 +892,10 @@ impl Localizer {
         // Refinement: each level ± the previous step, in quarter steps; its best is the centre.
         let (mut sxy, mut sth) = (p.step_xy_m, p.step_theta_rad);
         for _ in 0..p.refine_levels {
-            scored.clear();
-            self.score_grid(&model, best, (4, sxy / 4.0), (4, sth / 4.0), &mut scored);
-            candidates += scored.len();
-            if let Some(&(_, pose)) = scored.iter().min_by(|a, b| a.0.total_cmp(&b.0)) {
+            let mut least = Least::default();
+            self.score_grid(&model, best, (4, sxy / 4.0), (4, sth / 4.0), &mut least);
+            candidates += 9 * 9 * 9;
+            if let Some((_, pose, _)) = least.best {
                 best = pose;
             }
             sxy /= 4.0;
@@ -891,6 +1000,105 @@ mod tests {
         assert!((loc.distance_m(2.5, 1.75) - 0.25).abs() < 1e-12);
         // Beyond the grid: the distance to it is added.
         assert!((loc.distance_m(-0.5, 4.0) - 0.5).abs() < 1e-12);
+    }
+
+    /// The grid search as first written: every point of every reading at every pose, through
+    /// the padded lattice when the step is whole cells and every point stays on it, else
+    /// through `distance_m`, in the order k, j, i.
+    fn reference_grid(
+        loc: &Localizer,
+        model: &[Reading],
+        centre: Pose,
+        xy: (usize, f64),
+        th: (usize, f64),
+    ) -> Vec<(f64, Pose)> {
+        let ((nxy, sxy), (nth, sth)) = (xy, th);
+        let tau2 = loc.params.robust_cutoff_m * loc.params.robust_cutoff_m;
+        let pw = loc.cols + 1 + 2 * PAD_CELLS;
+        let mut out = Vec::new();
+        for k in -(nth as i64)..=nth as i64 {
+            let theta = centre[2] + k as f64 * sth;
+            let (s, c) = theta.sin_cos();
+            let rotated: Vec<Vec<[f64; 2]>> = model
+                .iter()
+                .map(|r| r.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]).collect())
+                .collect();
+            let flat: Vec<[f64; 2]> = rotated.iter().flatten().copied().collect();
+            let lookups = loc.shifted_lookups(&flat, centre, (nxy, sxy));
+            for j in -(nxy as i64)..=nxy as i64 {
+                for i in -(nxy as i64)..=nxy as i64 {
+                    let (x, y) = (centre[0] + i as f64 * sxy, centre[1] + j as f64 * sxy);
+                    let mut cost = 0.0;
+                    let mut at = 0;
+                    for (points, reading) in rotated.iter().zip(model) {
+                        let mut best = tau2;
+                        for p in points {
+                            let d = match (&lookups, loc.whole_cells(sxy)) {
+                                (Some(l), Some(kc)) => {
+                                    let (base, wt) = l[at];
+                                    let b = base + (j + nxy as i64) as usize * kc * pw + (i + nxy as i64) as usize * kc;
+                                    let f = &loc.padded;
+                                    wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1]
+                                }
+                                _ => loc.distance_m(x + p[0], y + p[1]),
+                            };
+                            best = best.min(d * d);
+                            at += 1;
+                        }
+                        cost += reading.weight * best;
+                    }
+                    out.push((cost, [x, y, theta]));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn pruned_grid_searches_equal_the_full_one_bit_for_bit() {
+        let world = cluttered_room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let mut rng = Rng::new(8);
+        let mut exact_ties = 0;
+        for n in 0..60 {
+            // Poses anywhere, near walls and beyond the grid's edge included.
+            let truth = [rng.uniform(-0.5, 10.5), rng.uniform(-0.5, 8.5), rng.uniform(-4.0, 4.0)];
+            let scan = loc.robot().read(&world, truth, &mut rng).unwrap();
+            let model = loc.local_model(&scan.sonar_m, &scan.ir_m);
+            let centre = [truth[0] + rng.uniform(-0.3, 0.3), truth[1] + rng.uniform(-0.3, 0.3), truth[2] + 0.05];
+            // The coarse step (whole cells: the lattice), the refinement's, and odd ones.
+            let (xy, th) =
+                [((5, 0.1), (5, 0.035)), ((4, 0.025), (4, 0.0087)), ((4, 0.00625), (4, 0.002)), ((2, 0.2), (3, 0.1))]
+                    [n % 4];
+            let want = reference_grid(&loc, &model, centre, xy, th);
+            let mut all = Vec::new();
+            loc.score_grid(&model, centre, xy, th, &mut all);
+            assert_eq!(all.len(), want.len());
+            for (a, b) in all.iter().zip(&want) {
+                assert_eq!((a.0.to_bits(), a.1.map(f64::to_bits)), (b.0.to_bits(), b.1.map(f64::to_bits)));
+            }
+            let first = want.iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+            exact_ties += want.iter().filter(|c| c.0 == first.0).count() - 1;
+            let mut least = Least::default();
+            loc.score_grid(&model, centre, xy, th, &mut least);
+            let (cost, pose, _) = least.best.unwrap();
+            assert_eq!((cost.to_bits(), pose.map(f64::to_bits)), (first.0.to_bits(), first.1.map(f64::to_bits)));
+        }
+        eprintln!("{exact_ties} poses tie the least cost");
+    }
+
+    #[test]
+    fn least_keeps_the_first_of_equal_costs_in_grid_order() {
+        // Offered out of grid order (the centre first), ties go to the lower index.
+        let mut least = Least::default();
+        least.offer(2.0, [0.0; 3], 40);
+        assert!(least.limit(50) == 2.0 && least.limit(10) > 2.0);
+        least.offer(2.0, [1.0; 3], 10);
+        least.offer(2.0, [2.0; 3], 20);
+        least.offer(1.5, [3.0; 3], 60);
+        least.offer(1.5, [4.0; 3], 61);
+        assert_eq!(least.best, Some((1.5, [3.0; 3], 60)));
     }
 
     #[test]
