@@ -123,8 +123,16 @@ impl Envelope {
 #[derive(Clone, Debug)]
 struct Local {
     envelope: Envelope,
-    ir: Vec<RayGrid>,
-    sonar: Vec<RayGrid>,
+    ir: Vec<Wedge>,
+    sonar: Vec<Wedge>,
+}
+
+/// One sensor's obstacles, and its term when there are none: then every ray reads its bound
+/// whatever the pose, and the term is the same number everywhere in the envelope.
+#[derive(Clone, Debug)]
+struct Wedge {
+    grid: RayGrid,
+    fixed: Option<f64>,
 }
 
 /// One scan, ready to be scored at many poses.
@@ -253,19 +261,24 @@ impl ScanCost<'_> {
             .collect();
         let apex = [envelope.centre[0], envelope.centre[1]];
         let radius_m = envelope.radius_m + m.ring_radius_m + WEDGE_SLACK;
-        let grids = |ring: &Ring, terms: &[Term]| -> Vec<RayGrid> {
+        let heading = envelope.centre[2].sin_cos();
+        let grids = |ring: &Ring, terms: &[Term]| -> Vec<Wedge> {
             ring.bearings_rad
                 .iter()
-                .zip(terms)
-                .map(|(&bearing, t)| {
+                .zip(ring.mounts.iter().zip(terms))
+                .map(|(&bearing, (&mount, t))| {
                     let (dir, half) = (envelope.centre[2] + bearing, envelope.heading_rad + ring.half_cone_rad);
                     let reach = t.upper_m + WEDGE_SLACK * (1.0 + t.upper_m);
-                    RayGrid::build(
+                    let grid = RayGrid::build(
                         boxes
                             .iter()
                             .filter(|(_, lo, hi)| may_reach(*lo, *hi, apex, radius_m, dir, half + WEDGE_SLACK, reach))
                             .map(|&(i, _, _)| (i, &world.obstacles()[i].polygon)),
-                    )
+                    );
+                    let fixed = grid.is_empty().then(|| {
+                        self.term(&Caster { world, grid: Some(&grid) }, envelope.centre, heading, mount, ring, t)
+                    });
+                    Wedge { grid, fixed }
                 })
                 .collect()
         };
@@ -295,16 +308,22 @@ impl ScanCost<'_> {
         let zero: f64 = std::iter::empty::<f64>().sum();
         let mut ir = zero;
         for (i, (&mount, term)) in m.ir.mounts.iter().zip(&self.ir).enumerate() {
-            let caster = Caster { world, grid: ir_grids.map(|g| &g[i]) };
-            ir += self.term(&caster, pose, heading, mount, &m.ir, term);
+            ir += match ir_grids.map(|g| &g[i]) {
+                Some(Wedge { fixed: Some(t), .. }) => *t,
+                wedge => self.term(&Caster { world, grid: wedge.map(|w| &w.grid) }, pose, heading, mount, &m.ir, term),
+            };
             if ir >= limit {
                 return Ok(None);
             }
         }
         let mut sonar = zero;
         for (i, (&mount, term)) in m.sonar.mounts.iter().zip(&self.sonar).enumerate() {
-            let caster = Caster { world, grid: sonar_grids.map(|g| &g[i]) };
-            sonar += self.term(&caster, pose, heading, mount, &m.sonar, term);
+            sonar += match sonar_grids.map(|g| &g[i]) {
+                Some(Wedge { fixed: Some(t), .. }) => *t,
+                wedge => {
+                    self.term(&Caster { world, grid: wedge.map(|w| &w.grid) }, pose, heading, mount, &m.sonar, term)
+                }
+            };
             if sonar + ir >= limit {
                 return Ok(None);
             }
