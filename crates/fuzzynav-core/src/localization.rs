@@ -50,7 +50,8 @@ use crate::grid_map::{GridMap, OCCUPIED};
 use crate::nomad200::{ray_offsets, Nomad200, Pose};
 use crate::ray_cost::{Envelope, RayModel, ScanCost};
 use crate::world::World;
-use std::collections::HashSet;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashSet};
 use std::f64::consts::TAU;
 
 /// The search and decision parameters; `Default` gives the documented values.
@@ -277,6 +278,59 @@ impl Keep for Least {
     fn offer(&mut self, cost: f64, pose: Pose, index: usize) {
         if cost < self.limit(index) {
             self.best = Some((cost, pose, index));
+        }
+    }
+}
+
+/// The `count` least (cost, index) poses: a stable sort by cost of every pose, truncated.
+/// Poses come in grid order, so one that costs as much as the worst kept sorts after it.
+struct Best {
+    count: usize,
+    heap: BinaryHeap<Ranked>,
+}
+
+/// A pose ranked by (cost, index), for [`Best`]'s heap (its top is the worst kept).
+struct Ranked(f64, usize, Pose);
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Ranked {}
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+impl Best {
+    fn new(count: usize) -> Self {
+        Best { count, heap: BinaryHeap::with_capacity(count + 1) }
+    }
+
+    /// The kept poses, best first.
+    fn into_sorted(self) -> Vec<(f64, Pose)> {
+        self.heap.into_sorted_vec().into_iter().map(|Ranked(c, _, p)| (c, p)).collect()
+    }
+}
+
+impl Keep for Best {
+    fn limit(&self, _: usize) -> f64 {
+        match self.heap.peek() {
+            Some(worst) if self.heap.len() >= self.count => worst.0,
+            _ => f64::INFINITY,
+        }
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize) {
+        self.heap.push(Ranked(cost, index, pose));
+        if self.heap.len() > self.count {
+            self.heap.pop();
         }
     }
 }
@@ -812,13 +866,22 @@ impl Localizer {
         }
 
         // Coarse grid, keep the best, cluster.
-        let mut scored = Vec::new();
         let nxy = half_steps(p.search_xy_m, p.step_xy_m);
         let nth = half_steps(p.search_theta_rad, p.step_theta_rad);
-        self.score_grid(&model, believed, (nxy, p.step_xy_m), (nth, p.step_theta_rad), &mut scored);
-        let mut candidates = scored.len();
-        // Stable: equal costs keep grid order, so the result is deterministic.
-        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (xy, th) = ((nxy, p.step_xy_m), (nth, p.step_theta_rad));
+        let mut candidates = (2 * nxy + 1) * (2 * nxy + 1) * (2 * nth + 1);
+        // Sorted by cost, equal costs in grid order (deterministic): with the ray-cast check
+        // only the best `keep_count` matter, else every pose (the margin's rival).
+        let mut scored = if p.raycast_refine {
+            let mut best = Best::new(p.keep_count);
+            self.score_grid(&model, believed, xy, th, &mut best);
+            best.into_sorted()
+        } else {
+            let mut all = Vec::new();
+            self.score_grid(&model, believed, xy, th, &mut all);
+            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            all
+        };
         let all = scored.clone();
         scored.truncate(p.keep_count);
         let mut clusters: Vec<(Pose, Vec<Pose>)> = Vec::new();
@@ -1077,6 +1140,17 @@ mod tests {
             assert_eq!(all.len(), want.len());
             for (a, b) in all.iter().zip(&want) {
                 assert_eq!((a.0.to_bits(), a.1.map(f64::to_bits)), (b.0.to_bits(), b.1.map(f64::to_bits)));
+            }
+            // The best few: a stable sort of every pose by cost, truncated.
+            for count in [1, 50, 2000] {
+                let mut best = Best::new(count);
+                loc.score_grid(&model, centre, xy, th, &mut best);
+                let mut sorted = want.clone();
+                sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+                sorted.truncate(count);
+                let bits =
+                    |v: &[(f64, Pose)]| v.iter().map(|(c, p)| (c.to_bits(), p.map(f64::to_bits))).collect::<Vec<_>>();
+                assert_eq!(bits(&best.into_sorted()), bits(&sorted));
             }
             let first = want.iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
             exact_ties += want.iter().filter(|c| c.0 == first.0).count() - 1;
