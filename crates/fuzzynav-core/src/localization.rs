@@ -537,7 +537,7 @@ impl Localizer {
 
     /// Distance (m) from world point (`x`, `y`) to the map's nearest obstacle boundary, as the
     /// scoring sees it (bilinear between corners; beyond the grid, plus the distance to it).
-    #[inline]
+    #[inline(always)]
     pub fn distance_m(&self, x: f64, y: f64) -> f64 {
         let u = (x - self.origin_xy[0]) * self.inv_cell;
         let v = (y - self.origin_xy[1]) * self.inv_cell;
