@@ -551,9 +551,10 @@ impl Localizer {
         let (fu, fv) = (uc - j as f64, vc - i as f64);
         let (i, j) = (i as usize, j as usize);
         let w = self.cols + 1;
-        let f = &self.field;
-        let (a, b) = (f[i * w + j], f[i * w + j + 1]);
-        let (c, d) = (f[(i + 1) * w + j], f[(i + 1) * w + j + 1]);
+        // The cell's four corners through one slice: one bounds check instead of four.
+        let f = &self.field[i * w + j..i * w + j + w + 2];
+        let (a, b) = (f[0], f[1]);
+        let (c, d) = (f[w], f[w + 1]);
         let bottom = a + (b - a) * fu;
         let top = c + (d - c) * fu;
         bottom + (top - bottom) * fv + extra
@@ -682,8 +683,8 @@ impl Localizer {
                 if h.shifted {
                     let shift = cells.map_or(0, |k| jj * k * pw + ii * k);
                     for &(base, wt) in &h.lookups[w[0]..w[1]] {
-                        let b = base + shift;
-                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                        let c = &f[base + shift..base + shift + pw + 2];
+                        let d = wt[0] * c[0] + wt[1] * c[1] + wt[2] * c[pw] + wt[3] * c[pw + 1];
                         best = best.min(d * d);
                     }
                 } else {
