@@ -48,7 +48,10 @@
 use crate::error::{finite, positive, show, Error, Result};
 use crate::grid_map::{GridMap, OCCUPIED};
 use crate::nomad200::{ray_offsets, Nomad200, Pose};
+use crate::ray_cost::{Envelope, RayModel, ScanCost};
 use crate::world::World;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashSet};
 use std::f64::consts::TAU;
 
 /// The search and decision parameters; `Default` gives the documented values.
@@ -188,6 +191,8 @@ pub struct Localizer {
     /// The known grid as exact geometry (its occupied cells merged into boxes), for the
     /// ray-cast refinement.
     world: World,
+    /// The sensor rings and the constants of the ray-cast cost.
+    rays: RayModel,
     params: LocalizerParams,
     /// Distance (m) from each cell corner to the obstacle boundary, (rows + 1) × (cols + 1),
     /// row-major, corner row 0 at the bottom.
@@ -206,6 +211,128 @@ pub struct Localizer {
     ir_rays: Vec<Vec<[f64; 2]>>,
     sonar_mounts: Vec<[f64; 2]>,
     ir_mounts: Vec<[f64; 2]>,
+}
+
+/// A rotated point's lattice index and bilinear weights ([`Localizer::shifted_lookups`]).
+type Lookup = (usize, [f64; 4]);
+
+/// One heading of a grid search: its theta, and those of the readings' points rotated to it
+/// that can matter, as `lookups` when the grid's step is whole cells (`shifted`), else as
+/// points (`near`); reading `r`'s are at `kept[r]..kept[r + 1]`.
+struct Heading {
+    theta: f64,
+    shifted: bool,
+    lookups: Vec<Lookup>,
+    near: Vec<[f64; 2]>,
+    kept: Vec<usize>,
+}
+
+/// Relative slack of the bound on a point's distance over a grid's translations: far above
+/// the rounding of the distance field and of the translated coordinates.
+const NEAR_SLACK: f64 = 1e-9;
+
+/// What a grid search keeps of the poses it scores ([`Localizer::score_grid`]); `index` is a
+/// pose's place in the grid order.
+trait Keep {
+    /// Whether to score the grid's centre before the others (its index stays its own).
+    fn centre_first(&self) -> bool {
+        false
+    }
+    /// A pose whose cost reaches this is of no interest (infinity: every pose is).
+    fn limit(&self, index: usize) -> f64;
+    /// A pose and its cost, below its limit.
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize);
+}
+
+/// Every pose, in grid order.
+impl Keep for Vec<(f64, Pose)> {
+    fn limit(&self, _: usize) -> f64 {
+        f64::INFINITY
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, _: usize) {
+        self.push((cost, pose));
+    }
+}
+
+/// The first pose of least cost in grid order: what `min_by(total_cmp)` over every pose in
+/// grid order gives, the least (cost, index). Costs are sums of non-negative terms from +0,
+/// never NaN or −0, so `<` orders them as `total_cmp` does. The centre goes first: it is the
+/// previous level's best, so its cost drops most of the others early.
+#[derive(Default)]
+struct Least {
+    best: Option<(f64, Pose, usize)>,
+}
+
+impl Keep for Least {
+    fn centre_first(&self) -> bool {
+        true
+    }
+    fn limit(&self, index: usize) -> f64 {
+        match self.best {
+            None => f64::INFINITY,
+            // A pose before the best in grid order wins a tie, so only a greater cost drops it.
+            Some((c, _, at)) if index < at => c.next_up(),
+            Some((c, _, _)) => c,
+        }
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize) {
+        if cost < self.limit(index) {
+            self.best = Some((cost, pose, index));
+        }
+    }
+}
+
+/// The `count` least (cost, index) poses: a stable sort by cost of every pose, truncated.
+/// Poses come in grid order, so one that costs as much as the worst kept sorts after it.
+struct Best {
+    count: usize,
+    heap: BinaryHeap<Ranked>,
+}
+
+/// A pose ranked by (cost, index), for [`Best`]'s heap (its top is the worst kept).
+struct Ranked(f64, usize, Pose);
+
+impl PartialEq for Ranked {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Ranked {}
+impl PartialOrd for Ranked {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Ranked {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+impl Best {
+    fn new(count: usize) -> Self {
+        Best { count, heap: BinaryHeap::with_capacity(count + 1) }
+    }
+
+    /// The kept poses, best first.
+    fn into_sorted(self) -> Vec<(f64, Pose)> {
+        self.heap.into_sorted_vec().into_iter().map(|Ranked(c, _, p)| (c, p)).collect()
+    }
+}
+
+impl Keep for Best {
+    fn limit(&self, _: usize) -> f64 {
+        match self.heap.peek() {
+            Some(worst) if self.heap.len() >= self.count => worst.0,
+            _ => f64::INFINITY,
+        }
+    }
+    fn offer(&mut self, cost: f64, pose: Pose, index: usize) {
+        self.heap.push(Ranked(cost, index, pose));
+        if self.heap.len() > self.count {
+            self.heap.pop();
+        }
+    }
 }
 
 /// The 1-D squared distance transform of `f` (Felzenszwalb & Huttenlocher 2012) into `d`;
@@ -365,7 +492,9 @@ impl Localizer {
                 })
                 .collect()
         };
+        let map_sigma2 = (cell_m * MAP_SIGMA_CELLS).powi(2);
         let mut loc = Localizer {
+            rays: RayModel::new(robot, params.robust_cutoff_m, map_sigma2),
             sonar_rays: rays(robot.sonar_count, robot.sonar_cone_rad, robot.sonar_rays),
             ir_rays: rays(robot.ir_count, robot.ir_beam_rad, robot.ir_rays),
             sonar_mounts: dirs(robot.sonar_count),
@@ -408,20 +537,24 @@ impl Localizer {
 
     /// Distance (m) from world point (`x`, `y`) to the map's nearest obstacle boundary, as the
     /// scoring sees it (bilinear between corners; beyond the grid, plus the distance to it).
-    #[inline]
+    #[inline(always)]
     pub fn distance_m(&self, x: f64, y: f64) -> f64 {
         let u = (x - self.origin_xy[0]) * self.inv_cell;
         let v = (y - self.origin_xy[1]) * self.inv_cell;
-        let uc = u.clamp(0.0, self.cols as f64);
-        let vc = v.clamp(0.0, self.rows as f64);
+        // Through i64, the same numbers as through usize (`uc`, `vc`, `i`, `j` are small and
+        // non-negative) in fewer instructions: x86-64 converts signed integers natively.
+        let uc = u.clamp(0.0, self.cols as i64 as f64);
+        let vc = v.clamp(0.0, self.rows as i64 as f64);
         let extra = if uc != u || vc != v { (u - uc).hypot(v - vc) * self.cell_m } else { 0.0 };
-        let j = (uc as usize).min(self.cols - 1);
-        let i = (vc as usize).min(self.rows - 1);
+        let j = (uc as i64).min(self.cols as i64 - 1);
+        let i = (vc as i64).min(self.rows as i64 - 1);
         let (fu, fv) = (uc - j as f64, vc - i as f64);
+        let (i, j) = (i as usize, j as usize);
         let w = self.cols + 1;
-        let f = &self.field;
-        let (a, b) = (f[i * w + j], f[i * w + j + 1]);
-        let (c, d) = (f[(i + 1) * w + j], f[(i + 1) * w + j + 1]);
+        // The cell's four corners through one slice: one bounds check instead of four.
+        let f = &self.field[i * w + j..i * w + j + w + 2];
+        let (a, b) = (f[0], f[1]);
+        let (c, d) = (f[w], f[w + 1]);
         let bottom = a + (b - a) * fu;
         let top = c + (d - c) * fu;
         bottom + (top - bottom) * fv + extra
@@ -471,140 +604,171 @@ impl Localizer {
         out
     }
 
-    /// Scores every pose `centre + (i·sxy, j·sxy, k·sth)` for |i|, |j| ≤ nxy, |k| ≤ nth; returns
-    /// (cost, pose) in the order k, j, i.
+    /// Scores every pose `centre + (i·sxy, j·sxy, k·sth)` for |i|, |j| ≤ nxy, |k| ≤ nth and
+    /// offers each to `keep` with its cost, in the order k, j, i (with [`Keep::centre_first`],
+    /// the centre first, then the others in that order). A pose whose readings' running sum
+    /// reaches `keep`'s limit is dropped there (the sum can only grow), never offered.
     fn score_grid(
         &self,
         model: &[Reading],
         centre: Pose,
         (nxy, sxy): (usize, f64),
         (nth, sth): (usize, f64),
-        out: &mut Vec<(f64, Pose)>,
+        keep: &mut impl Keep,
     ) {
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let mut rotated: Vec<[f64; 2]> = Vec::new();
+        let tau = self.params.robust_cutoff_m;
+        let tau2 = tau * tau;
         let mut starts: Vec<usize> = Vec::with_capacity(model.len() + 1);
-        let (nxy_i, nth_i) = (nxy as i64, nth as i64);
-        for k in -nth_i..=nth_i {
-            let theta = centre[2] + k as f64 * sth;
-            let (s, c) = theta.sin_cos();
-            rotated.clear();
-            starts.clear();
-            for reading in model {
-                starts.push(rotated.len());
-                rotated.extend(reading.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]));
-            }
-            starts.push(rotated.len());
-            if self.score_shifted(model, &rotated, &starts, [centre[0], centre[1], theta], (nxy, sxy), out) {
-                continue;
-            }
-            for j in -nxy_i..=nxy_i {
-                let y = centre[1] + j as f64 * sxy;
-                for i in -nxy_i..=nxy_i {
-                    let x = centre[0] + i as f64 * sxy;
-                    let mut cost = 0.0;
-                    for (w, reading) in starts.windows(2).zip(model) {
-                        let mut best = tau2;
-                        for p in &rotated[w[0]..w[1]] {
-                            let d = self.distance_m(x + p[0], y + p[1]);
-                            best = best.min(d * d);
+        starts.push(0);
+        for reading in model {
+            starts.push(starts[starts.len() - 1] + reading.points.len());
+        }
+        let cells = self.whole_cells(sxy);
+        let pw = self.cols + 1 + 2 * PAD_CELLS;
+        let f = &self.padded;
+        let headings: Vec<Heading> = (-(nth as i64)..=nth as i64)
+            .map(|k| {
+                let theta = centre[2] + k as f64 * sth;
+                let (s, c) = theta.sin_cos();
+                let rotated: Vec<[f64; 2]> = model
+                    .iter()
+                    .flat_map(|r| r.points.iter().map(move |p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]))
+                    .collect();
+                // Only the points that can come within τ of the map at some translation: a
+                // point farther than τ at every one cannot lower `min(d², τ²)`. Both ways of
+                // computing the distance are 1-Lipschitz along each axis (bilinear between
+                // corners that differ by at most a cell; `distance_m` adds the distance to the
+                // grid beyond it), and a translation moves a point by at most `reach` in x plus
+                // y from the centre's.
+                let reach = 2.0 * nxy as f64 * sxy;
+                let can_matter = |d: f64| d - reach - NEAR_SLACK * (1.0 + d.abs() + reach) < tau;
+                let mut h = Heading { theta, shifted: false, lookups: Vec::new(), near: Vec::new(), kept: vec![0] };
+                if let Some(all) = cells.and_then(|_| self.shifted_lookups(&rotated, centre, (nxy, sxy))) {
+                    h.shifted = true;
+                    let centre_shift = cells.map_or(0, |k| nxy * k * pw + nxy * k);
+                    for w in starts.windows(2) {
+                        for &(base, wt) in &all[w[0]..w[1]] {
+                            let b = base + centre_shift;
+                            let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
+                            if can_matter(d) {
+                                h.lookups.push((base, wt));
+                            }
                         }
-                        cost += reading.weight * best;
+                        h.kept.push(h.lookups.len());
                     }
-                    out.push((cost, [x, y, theta]));
+                } else {
+                    for w in starts.windows(2) {
+                        for &p in &rotated[w[0]..w[1]] {
+                            if can_matter(self.distance_m(centre[0] + p[0], centre[1] + p[1])) {
+                                h.near.push(p);
+                            }
+                        }
+                        h.kept.push(h.near.len());
+                    }
+                }
+                h
+            })
+            .collect();
+        let n = 2 * nxy + 1;
+        let first = keep.centre_first().then_some((nth, nxy, nxy));
+        let mut score = |kk: usize, jj: usize, ii: usize| {
+            let h = &headings[kk];
+            let index = (kk * n + jj) * n + ii;
+            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
+            let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
+            let limit = keep.limit(index);
+            let mut cost = 0.0;
+            for (w, reading) in h.kept.windows(2).zip(model) {
+                let mut best = tau2;
+                if h.shifted {
+                    let shift = cells.map_or(0, |k| jj * k * pw + ii * k);
+                    for &(base, wt) in &h.lookups[w[0]..w[1]] {
+                        let c = &f[base + shift..base + shift + pw + 2];
+                        let d = wt[0] * c[0] + wt[1] * c[1] + wt[2] * c[pw] + wt[3] * c[pw + 1];
+                        best = best.min(d * d);
+                    }
+                } else {
+                    for p in &h.near[w[0]..w[1]] {
+                        let d = self.distance_m(x + p[0], y + p[1]);
+                        best = best.min(d * d);
+                    }
+                }
+                cost += reading.weight * best;
+                if cost >= limit {
+                    return;
+                }
+            }
+            keep.offer(cost, [x, y, h.theta], index);
+        };
+        if let Some((kk, jj, ii)) = first {
+            score(kk, jj, ii);
+        }
+        for kk in 0..=2 * nth {
+            for jj in 0..n {
+                for ii in 0..n {
+                    if first != Some((kk, jj, ii)) {
+                        score(kk, jj, ii);
+                    }
                 }
             }
         }
     }
 
-    /// [`Localizer::score_grid`]'s inner loops for one heading when the step is a whole number
-    /// of cells: every translation then shifts each point by whole cells, so its bilinear
-    /// weights are computed once and a lookup is four loads of the padded lattice. Returns
-    /// false (scoring nothing) when the step is not whole or a point would leave the lattice.
-    fn score_shifted(
-        &self,
-        model: &[Reading],
-        rotated: &[[f64; 2]],
-        starts: &[usize],
-        centre: Pose,
-        (nxy, sxy): (usize, f64),
-        out: &mut Vec<(f64, Pose)>,
-    ) -> bool {
+    /// The step `sxy` in cells when it is a whole number of them (and the padded lattice
+    /// exists): then every translation of the grid shifts a point by whole cells.
+    fn whole_cells(&self, sxy: f64) -> Option<usize> {
         let cells = sxy * self.inv_cell;
         let k = cells.round();
-        if k < 1.0 || (cells - k).abs() > 1e-9 || self.padded.is_empty() {
-            return false;
-        }
-        let k = k as usize;
+        (k >= 1.0 && (cells - k).abs() <= 1e-9 && !self.padded.is_empty()).then_some(k as usize)
+    }
+
+    /// For a grid whose step is whole cells ([`Localizer::whole_cells`]): per rotated point,
+    /// the padded lattice's index of its cell's lower-left corner at the grid's first
+    /// translation and its four bilinear weights, computed once for every translation, so a
+    /// lookup is four loads. `None` when a point would leave the lattice.
+    fn shifted_lookups(&self, rotated: &[[f64; 2]], centre: Pose, (nxy, sxy): (usize, f64)) -> Option<Vec<Lookup>> {
+        let k = self.whole_cells(sxy)?;
         let (pw, ph) = (self.cols + 1 + 2 * PAD_CELLS, self.rows + 1 + 2 * PAD_CELLS);
         let span = 2 * nxy * k;
         let (x0, y0) = (centre[0] - nxy as f64 * sxy, centre[1] - nxy as f64 * sxy);
         let pad = PAD_CELLS as f64;
-        // Per point: the lattice index of its cell's lower-left corner at the first
-        // translation, and its four bilinear weights.
-        let mut lookups: Vec<(usize, [f64; 4])> = Vec::with_capacity(rotated.len());
+        let mut lookups: Vec<Lookup> = Vec::with_capacity(rotated.len());
         for p in rotated {
             let u = (x0 + p[0] - self.origin_xy[0]) * self.inv_cell + pad;
             let v = (y0 + p[1] - self.origin_xy[1]) * self.inv_cell + pad;
             // In floats first: a far-off pose must not saturate or wrap an index.
             if !(u >= 0.0 && v >= 0.0 && u + ((span + 1) as f64) < pw as f64 && v + ((span + 1) as f64) < ph as f64) {
-                return false;
+                return None;
             }
             let (j, i) = (u as usize, v as usize);
             if j + span + 1 >= pw || i + span + 1 >= ph {
-                return false;
+                return None;
             }
             let (fu, fv) = (u - j as f64, v - i as f64);
             lookups.push((i * pw + j, [(1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv]));
         }
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let f = &self.padded;
-        for jj in 0..=2 * nxy {
-            let y = centre[1] + (jj as f64 - nxy as f64) * sxy;
-            for ii in 0..=2 * nxy {
-                let x = centre[0] + (ii as f64 - nxy as f64) * sxy;
-                let shift = jj * k * pw + ii * k;
-                let mut cost = 0.0;
-                for (w, reading) in starts.windows(2).zip(model) {
-                    let mut best = tau2;
-                    for &(base, wt) in &lookups[w[0]..w[1]] {
-                        let b = base + shift;
-                        let d = wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1];
-                        best = best.min(d * d);
-                    }
-                    cost += reading.weight * best;
-                }
-                out.push((cost, [x, y, centre[2]]));
-            }
-        }
-        true
-    }
-
-    /// The ray-cast cost of `pose`: per sensor, `w·min((r − r̂)², τ²)` with `r̂` the noise-free
-    /// reading [`Nomad200::predict`] gives against the map's geometry (max-range readings
-    /// included: the map predicting a hit where the sensor saw none costs as much as a miss).
-    fn raycast_cost(&self, pose: Pose, sonar_m: &[f64], ir_m: &[f64]) -> Result<f64> {
-        let rb = &self.robot;
-        let tau2 = self.params.robust_cutoff_m * self.params.robust_cutoff_m;
-        let map_sigma2 = (self.cell_m * MAP_SIGMA_CELLS).powi(2);
-        let predicted = rb.predict_ranges(&self.world, pose, true)?;
-        let term = |r: f64, p: f64, sigma: f64| (r - p).powi(2).min(tau2) / (sigma * sigma + map_sigma2);
-        let sonar: f64 = sonar_m
-            .iter()
-            .zip(&predicted.sonar_m)
-            .map(|(&r, &p)| term(r, p, rb.sonar_noise_m + rb.sonar_noise_per_m * r))
-            .sum();
-        let ir: f64 = ir_m.iter().zip(&predicted.ir_m).map(|(&r, &p)| term(r, p, rb.ir_noise_m)).sum();
-        Ok(sonar + ir)
+        Some(lookups)
     }
 
     /// The ray-cast refinement from `start`: the best of a small grid (±0.06 m in 0.03 m,
     /// ±6° in 1.5°), then a pattern search (±step on each axis, halving the steps when no
     /// move improves) down to 4 mm and 0.2°, never farther than 0.15 m and 8° from `start`
     /// (at most 400 poses). Returns the pose and the poses scored.
-    fn raycast_refine(&self, start: Pose, sonar_m: &[f64], ir_m: &[f64]) -> Result<(Pose, usize)> {
-        let mut best = (self.raycast_cost(start, sonar_m, ir_m)?, start);
+    ///
+    /// Only whether a pose beats the best so far matters here, so each is scored only as far
+    /// as decides that ([`ScanCost::cost_below`]), and a pose the pattern search comes back to
+    /// is not scored again (it could not beat the best: it was no better than the best then).
+    /// Both count in the poses scored as before.
+    fn raycast_refine(&self, start: Pose, scan: &ScanCost) -> Result<(Pose, usize)> {
+        let (reach_xy_m, reach_theta_rad) = (0.15, 8f64.to_radians());
+        let envelope = Envelope { centre: start, radius_m: reach_xy_m, heading_rad: reach_theta_rad };
+        let scan = scan.near(&self.world, envelope);
+        let full = scan.cost_below(&self.world, start, f64::INFINITY)?;
+        let mut best = (full.unwrap_or(f64::INFINITY), start);
         let mut scored = 1;
+        let mut seen: HashSet<[u64; 3]> = HashSet::new();
+        let key = |p: Pose| p.map(f64::to_bits);
+        seen.insert(key(start));
         let (sxy, sth) = (0.03, 1.5f64.to_radians());
         for k in -4i32..=4 {
             for j in -2i32..=2 {
@@ -613,10 +777,11 @@ impl Localizer {
                         continue;
                     }
                     let pose = [start[0] + i as f64 * sxy, start[1] + j as f64 * sxy, start[2] + k as f64 * sth];
-                    let c = self.raycast_cost(pose, sonar_m, ir_m)?;
                     scored += 1;
-                    if c < best.0 {
-                        best = (c, pose);
+                    if seen.insert(key(pose)) {
+                        if let Some(c) = scan.cost_below(&self.world, pose, best.0)? {
+                            best = (c, pose);
+                        }
                     }
                 }
             }
@@ -634,14 +799,16 @@ impl Localizer {
                 [0.0, 0.0, -sth],
             ] {
                 let pose = [centre[0] + step[0], centre[1] + step[1], centre[2] + step[2]];
-                if (pose[0] - start[0]).hypot(pose[1] - start[1]) > 0.15
-                    || (pose[2] - start[2]).abs() > 8f64.to_radians()
+                if (pose[0] - start[0]).hypot(pose[1] - start[1]) > reach_xy_m
+                    || (pose[2] - start[2]).abs() > reach_theta_rad
                 {
                     continue;
                 }
-                let c = self.raycast_cost(pose, sonar_m, ir_m)?;
                 scored += 1;
-                if c < best.0 {
+                if !seen.insert(key(pose)) {
+                    continue;
+                }
+                if let Some(c) = scan.cost_below(&self.world, pose, best.0)? {
                     best = (c, pose);
                     moved = true;
                 }
@@ -684,6 +851,7 @@ impl Localizer {
         Self::check_ranges("ir_m", ir_m, "ir_count", rb.ir_count, rb.ir_max_range_m)?;
         let p = &self.params;
         let model = self.local_model(sonar_m, ir_m);
+        let scan = self.rays.scan(sonar_m, ir_m);
         let hits = model.len();
         let not_found = |reason: String, cluster_size: usize, quality: f64, candidates: usize, margin: f64| {
             Localization { pose: believed, found: false, cluster_size, quality, candidates, hits, margin, reason }
@@ -699,13 +867,22 @@ impl Localizer {
         }
 
         // Coarse grid, keep the best, cluster.
-        let mut scored = Vec::new();
         let nxy = half_steps(p.search_xy_m, p.step_xy_m);
         let nth = half_steps(p.search_theta_rad, p.step_theta_rad);
-        self.score_grid(&model, believed, (nxy, p.step_xy_m), (nth, p.step_theta_rad), &mut scored);
-        let mut candidates = scored.len();
-        // Stable: equal costs keep grid order, so the result is deterministic.
-        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (xy, th) = ((nxy, p.step_xy_m), (nth, p.step_theta_rad));
+        let mut candidates = (2 * nxy + 1) * (2 * nxy + 1) * (2 * nth + 1);
+        // Sorted by cost, equal costs in grid order (deterministic): with the ray-cast check
+        // only the best `keep_count` matter, else every pose (the margin's rival).
+        let mut scored = if p.raycast_refine {
+            let mut best = Best::new(p.keep_count);
+            self.score_grid(&model, believed, xy, th, &mut best);
+            best.into_sorted()
+        } else {
+            let mut all = Vec::new();
+            self.score_grid(&model, believed, xy, th, &mut all);
+            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            all
+        };
         let all = scored.clone();
         scored.truncate(p.keep_count);
         let mut clusters: Vec<(Pose, Vec<Pose>)> = Vec::new();
@@ -756,7 +933,8 @@ impl Localizer {
                     continue;
                 }
                 let m = mean(&clusters[c].1);
-                scored_means.push((self.raycast_cost(m, sonar_m, ir_m)?, c, m));
+                let cost = scan.cost_below(&self.world, m, f64::INFINITY)?.unwrap_or(f64::INFINITY);
+                scored_means.push((cost, c, m));
                 candidates += 1;
             }
             let Some(&(win_cost, winner, win_mean)) = scored_means.iter().min_by(|a, b| a.0.total_cmp(&b.0)) else {
@@ -778,17 +956,17 @@ impl Localizer {
         // Refinement: each level ± the previous step, in quarter steps; its best is the centre.
         let (mut sxy, mut sth) = (p.step_xy_m, p.step_theta_rad);
         for _ in 0..p.refine_levels {
-            scored.clear();
-            self.score_grid(&model, best, (4, sxy / 4.0), (4, sth / 4.0), &mut scored);
-            candidates += scored.len();
-            if let Some(&(_, pose)) = scored.iter().min_by(|a, b| a.0.total_cmp(&b.0)) {
+            let mut least = Least::default();
+            self.score_grid(&model, best, (4, sxy / 4.0), (4, sth / 4.0), &mut least);
+            candidates += 9 * 9 * 9;
+            if let Some((_, pose, _)) = least.best {
                 best = pose;
             }
             sxy /= 4.0;
             sth /= 4.0;
         }
         if p.raycast_refine {
-            let (pose, scored) = self.raycast_refine(best, sonar_m, ir_m)?;
+            let (pose, scored) = self.raycast_refine(best, &scan)?;
             best = pose;
             candidates += scored;
         }
@@ -886,6 +1064,116 @@ mod tests {
         assert!((loc.distance_m(2.5, 1.75) - 0.25).abs() < 1e-12);
         // Beyond the grid: the distance to it is added.
         assert!((loc.distance_m(-0.5, 4.0) - 0.5).abs() < 1e-12);
+    }
+
+    /// The grid search as first written: every point of every reading at every pose, through
+    /// the padded lattice when the step is whole cells and every point stays on it, else
+    /// through `distance_m`, in the order k, j, i.
+    fn reference_grid(
+        loc: &Localizer,
+        model: &[Reading],
+        centre: Pose,
+        xy: (usize, f64),
+        th: (usize, f64),
+    ) -> Vec<(f64, Pose)> {
+        let ((nxy, sxy), (nth, sth)) = (xy, th);
+        let tau2 = loc.params.robust_cutoff_m * loc.params.robust_cutoff_m;
+        let pw = loc.cols + 1 + 2 * PAD_CELLS;
+        let mut out = Vec::new();
+        for k in -(nth as i64)..=nth as i64 {
+            let theta = centre[2] + k as f64 * sth;
+            let (s, c) = theta.sin_cos();
+            let rotated: Vec<Vec<[f64; 2]>> = model
+                .iter()
+                .map(|r| r.points.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]).collect())
+                .collect();
+            let flat: Vec<[f64; 2]> = rotated.iter().flatten().copied().collect();
+            let lookups = loc.shifted_lookups(&flat, centre, (nxy, sxy));
+            for j in -(nxy as i64)..=nxy as i64 {
+                for i in -(nxy as i64)..=nxy as i64 {
+                    let (x, y) = (centre[0] + i as f64 * sxy, centre[1] + j as f64 * sxy);
+                    let mut cost = 0.0;
+                    let mut at = 0;
+                    for (points, reading) in rotated.iter().zip(model) {
+                        let mut best = tau2;
+                        for p in points {
+                            let d = match (&lookups, loc.whole_cells(sxy)) {
+                                (Some(l), Some(kc)) => {
+                                    let (base, wt) = l[at];
+                                    let b = base + (j + nxy as i64) as usize * kc * pw + (i + nxy as i64) as usize * kc;
+                                    let f = &loc.padded;
+                                    wt[0] * f[b] + wt[1] * f[b + 1] + wt[2] * f[b + pw] + wt[3] * f[b + pw + 1]
+                                }
+                                _ => loc.distance_m(x + p[0], y + p[1]),
+                            };
+                            best = best.min(d * d);
+                            at += 1;
+                        }
+                        cost += reading.weight * best;
+                    }
+                    out.push((cost, [x, y, theta]));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn pruned_grid_searches_equal_the_full_one_bit_for_bit() {
+        let world = cluttered_room();
+        let grid = world.rasterize(0.1, true).unwrap();
+        let loc = Localizer::new(&grid, &Nomad200::default(), LocalizerParams::default()).unwrap();
+        let mut rng = Rng::new(8);
+        let mut exact_ties = 0;
+        for n in 0..60 {
+            // Poses anywhere, near walls and beyond the grid's edge included.
+            let truth = [rng.uniform(-0.5, 10.5), rng.uniform(-0.5, 8.5), rng.uniform(-4.0, 4.0)];
+            let scan = loc.robot().read(&world, truth, &mut rng).unwrap();
+            let model = loc.local_model(&scan.sonar_m, &scan.ir_m);
+            let centre = [truth[0] + rng.uniform(-0.3, 0.3), truth[1] + rng.uniform(-0.3, 0.3), truth[2] + 0.05];
+            // The coarse step (whole cells: the lattice), the refinement's, and odd ones.
+            let (xy, th) =
+                [((5, 0.1), (5, 0.035)), ((4, 0.025), (4, 0.0087)), ((4, 0.00625), (4, 0.002)), ((2, 0.2), (3, 0.1))]
+                    [n % 4];
+            let want = reference_grid(&loc, &model, centre, xy, th);
+            let mut all = Vec::new();
+            loc.score_grid(&model, centre, xy, th, &mut all);
+            assert_eq!(all.len(), want.len());
+            for (a, b) in all.iter().zip(&want) {
+                assert_eq!((a.0.to_bits(), a.1.map(f64::to_bits)), (b.0.to_bits(), b.1.map(f64::to_bits)));
+            }
+            // The best few: a stable sort of every pose by cost, truncated.
+            for count in [1, 50, 2000] {
+                let mut best = Best::new(count);
+                loc.score_grid(&model, centre, xy, th, &mut best);
+                let mut sorted = want.clone();
+                sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+                sorted.truncate(count);
+                let bits =
+                    |v: &[(f64, Pose)]| v.iter().map(|(c, p)| (c.to_bits(), p.map(f64::to_bits))).collect::<Vec<_>>();
+                assert_eq!(bits(&best.into_sorted()), bits(&sorted));
+            }
+            let first = want.iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+            exact_ties += want.iter().filter(|c| c.0 == first.0).count() - 1;
+            let mut least = Least::default();
+            loc.score_grid(&model, centre, xy, th, &mut least);
+            let (cost, pose, _) = least.best.unwrap();
+            assert_eq!((cost.to_bits(), pose.map(f64::to_bits)), (first.0.to_bits(), first.1.map(f64::to_bits)));
+        }
+        eprintln!("{exact_ties} poses tie the least cost");
+    }
+
+    #[test]
+    fn least_keeps_the_first_of_equal_costs_in_grid_order() {
+        // Offered out of grid order (the centre first), ties go to the lower index.
+        let mut least = Least::default();
+        least.offer(2.0, [0.0; 3], 40);
+        assert!(least.limit(50) == 2.0 && least.limit(10) > 2.0);
+        least.offer(2.0, [1.0; 3], 10);
+        least.offer(2.0, [2.0; 3], 20);
+        least.offer(1.5, [3.0; 3], 60);
+        least.offer(1.5, [4.0; 3], 61);
+        assert_eq!(least.best, Some((1.5, [3.0; 3], 60)));
     }
 
     #[test]
