@@ -213,7 +213,7 @@ def run_command(
         console.print(f"plot written to {written}")
 
 
-#: ``--quick``: the same tables from this many worlds (about a minute on two cores).
+#: ``--quick``: the same tables from this many worlds (about 20 s on two cores).
 QUICK_ENVS = 40
 
 
@@ -263,7 +263,7 @@ def reproduce(
     config: Annotated[
         Path | None, typer.Option(help="A TOML file of these settings and of generator/run parameters.")
     ] = None,
-    quick: Annotated[bool, typer.Option(help="The same tables from 40 worlds: about a minute.")] = False,
+    quick: Annotated[bool, typer.Option(help="The same tables from 40 worlds: about 20 s.")] = False,
     progress: Annotated[bool, typer.Option(help="Show the progress bar.")] = True,
 ) -> None:
     """Reproduce the paper's experiment: Tables I and II and Figure 2.
