@@ -448,7 +448,7 @@ mod tests {
             ".....?.......",
         ]);
         let fat = PlanParams { robot_radius_m: 0.3, margin_m: 0.1, unknown_is_occupied: true };
-        let mut sensed = vec![false; 7 * 13];
+        let mut sensed = [false; 7 * 13];
         sensed[2 * 13 + 6] = true;
         let mut rng = crate::rng::Rng::new(7);
         let mut found = 0;
