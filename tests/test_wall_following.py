@@ -194,3 +194,33 @@ def test_a_wall_estimate_reads_like_the_named_tuple_it_replaced() -> None:
     assert wall == WallEstimate(0.5, -math.pi / 2)
     assert wall != WallEstimate(0.5, math.pi / 2)
     assert repr(wall) == f"WallEstimate(distance_m=0.5, normal_rad={-math.pi / 2!r})"
+
+
+def test_ring_scan_of_a_simulator_scan_equals_its_arrays_and_follows_an_edit() -> None:
+    # ring_scan reads a fresh Scan from Rust without making arrays; once an array has been
+    # handed out (and may have been changed in place), the array is what it reads.
+    from fuzzynav import Simulator, World
+
+    world = World(4.0, 3.0)
+    world.add_box(2.5, 0.5, 3.0, 2.5)
+    sim = Simulator(world, (1.0, 1.5, 0.3), seed=4)
+    ring = SensorRing(sim.robot)
+    fresh = ring.ring_scan(sim.scan)
+
+    @dataclass
+    class Readings:
+        ir_m: np.ndarray
+        sonar_m: np.ndarray
+
+    scan = sim.scan
+    copied = ring.ring_scan(Readings(scan.ir_m.copy(), scan.sonar_m.copy()))
+    assert fresh.returns == copied.returns
+    assert fresh.ir == copied.ir
+    assert scan.ir_m is scan.ir_m
+    assert scan.bumper is scan.bumper
+    scan.ir_m[:] = Nomad200().ir_max_range_m
+    scan.sonar_m[:] = Nomad200().sonar_max_range_m
+    edited = ring.ring_scan(scan)
+    assert edited.returns == []
+    assert all(p is None for p in edited.ir)
+    assert fresh.returns != []

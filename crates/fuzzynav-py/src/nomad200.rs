@@ -1,8 +1,9 @@
 //! `fuzzynav.Nomad200` and its `Scan`.
 
 use fuzzynav_core::nomad200::{Nomad200 as CoreNomad200, Scan as CoreScan};
-use numpy::{IntoPyArray, PyArray1};
+use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 
 use crate::detach::detach;
 use crate::errors::OrRaise;
@@ -11,26 +12,50 @@ use crate::rng::Rng;
 use crate::world::World;
 
 /// One reading of every sensor of the robot.
+///
+/// The readings stay in Rust until an attribute asks for them: each array is made on first
+/// access and then kept, so a controller that reads the scan through a kernel (the Bugs'
+/// `SensorRing.ring_scan`) costs no numpy arrays, and one that reads an attribute twice gets
+/// the same array.
 #[pyclass(module = "fuzzynav._fuzzynav", frozen)]
 pub struct Scan {
-    /// Sonar ranges in metres, sensor 0 forward, counter-clockwise.
-    #[pyo3(get)]
-    sonar_m: Py<PyArray1<f64>>,
-    /// IR ranges in metres, same order.
-    #[pyo3(get)]
-    ir_m: Py<PyArray1<f64>>,
-    /// Bumper switches, ring 0 then ring 1.
-    #[pyo3(get)]
-    bumper: Py<PyArray1<bool>>,
+    inner: CoreScan,
+    sonar_m: PyOnceLock<Py<PyArray1<f64>>>,
+    ir_m: PyOnceLock<Py<PyArray1<f64>>>,
+    bumper: PyOnceLock<Py<PyArray1<bool>>>,
 }
 
 impl Scan {
-    pub(crate) fn from_core(py: Python<'_>, s: CoreScan) -> Self {
-        Scan {
-            sonar_m: s.sonar_m.into_pyarray(py).unbind(),
-            ir_m: s.ir_m.into_pyarray(py).unbind(),
-            bumper: s.bumper.into_pyarray(py).unbind(),
-        }
+    pub(crate) fn from_core(s: CoreScan) -> Self {
+        Scan { inner: s, sonar_m: PyOnceLock::new(), ir_m: PyOnceLock::new(), bumper: PyOnceLock::new() }
+    }
+
+    /// The IR and sonar readings, when neither array has been made yet (an array handed to
+    /// Python may have been changed in place; then the array is what the scan says).
+    pub(crate) fn readings_if_unread(&self, py: Python<'_>) -> Option<(&[f64], &[f64])> {
+        (self.ir_m.get(py).is_none() && self.sonar_m.get(py).is_none())
+            .then_some((&self.inner.ir_m[..], &self.inner.sonar_m[..]))
+    }
+}
+
+#[pymethods]
+impl Scan {
+    /// Sonar ranges in metres, sensor 0 forward, counter-clockwise.
+    #[getter]
+    fn sonar_m(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.sonar_m.get_or_init(py, || PyArray1::from_slice(py, &self.inner.sonar_m).unbind()).clone_ref(py)
+    }
+
+    /// IR ranges in metres, same order.
+    #[getter]
+    fn ir_m(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.ir_m.get_or_init(py, || PyArray1::from_slice(py, &self.inner.ir_m).unbind()).clone_ref(py)
+    }
+
+    /// Bumper switches, ring 0 then ring 1.
+    #[getter]
+    fn bumper(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.bumper.get_or_init(py, || PyArray1::from_slice(py, &self.inner.bumper).unbind()).clone_ref(py)
     }
 }
 
@@ -72,7 +97,7 @@ macro_rules! nomad200_class {
                 let pose = pose_arg(pose, "pose")?;
                 let (robot, world, rng) = (&self.inner, &world.inner, &mut rng.inner);
                 let scan = detach(py, || robot.read(world, pose, rng))?;
-                Ok(Scan::from_core(py, scan))
+                Ok(Scan::from_core(scan))
             }
 
             /// The noise-free reading at pose, against known obstacles only when known_only.
@@ -81,7 +106,7 @@ macro_rules! nomad200_class {
                 let pose = pose_arg(pose, "pose")?;
                 let (robot, world) = (&self.inner, &world.inner);
                 let scan = detach(py, || robot.predict(world, pose, known_only))?;
-                Ok(Scan::from_core(py, scan))
+                Ok(Scan::from_core(scan))
             }
 
             fn __repr__(&self) -> String {

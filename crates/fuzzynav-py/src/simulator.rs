@@ -20,7 +20,7 @@ pub struct Simulator {
 
 impl Simulator {
     fn refresh_scan(&mut self, py: Python<'_>) -> PyResult<()> {
-        self.scan = Py::new(py, Scan::from_core(py, self.inner.scan().clone()))?;
+        self.scan = Py::new(py, Scan::from_core(self.inner.scan().clone()))?;
         Ok(())
     }
 }
@@ -64,7 +64,7 @@ impl Simulator {
         let robot = robot.map_or_else(CoreNomad200::default, |r| r.inner.clone());
         let world = world.inner.clone();
         let inner = attached(|| CoreSimulator::new(world, robot, params, start, seed))?;
-        let scan = Py::new(py, Scan::from_core(py, inner.scan().clone()))?;
+        let scan = Py::new(py, Scan::from_core(inner.scan().clone()))?;
         Ok(Simulator { inner, seed, scan })
     }
 

@@ -18,7 +18,7 @@ use pyo3::types::PyString;
 use crate::detach::attached;
 use crate::errors::OrRaise;
 use crate::input::{f64_array, i64_arg, FromArg};
-use crate::nomad200::Nomad200;
+use crate::nomad200::{Nomad200, Scan};
 
 /// The side argument (+1 left, -1 right) as the core's `Side`.
 fn side_arg(side: &Bound<'_, PyAny>) -> PyResult<Side> {
@@ -145,6 +145,13 @@ fn readings(scan: &Bound<'_, PyAny>, name: &Bound<'_, PyString>) -> PyResult<Vec
 /// The `RingScan` of `scan`'s `ir_m` and `sonar_m`.
 fn ring_scan_of(ring: &CoreSensorRing, scan: &Bound<'_, PyAny>) -> PyResult<RingScan> {
     let py = scan.py();
+    if let Ok(scan) = scan.cast::<Scan>() {
+        // A scan whose arrays nobody has asked for (so none was changed in place): its
+        // readings straight from Rust, no arrays made.
+        if let Some((ir, sonar)) = scan.get().readings_if_unread(py) {
+            return Ok(RingScan { inner: attached(|| ring.scan(ir, sonar))? });
+        }
+    }
     let ir = readings(scan, intern!(py, "ir_m"))?;
     let sonar = readings(scan, intern!(py, "sonar_m"))?;
     Ok(RingScan { inner: attached(|| ring.scan(&ir, &sonar))? })
