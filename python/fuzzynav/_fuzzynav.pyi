@@ -39,6 +39,7 @@ __all__ = [
     "follow_wall",
     "nf1",
     "plan",
+    "plan_from_first",
     "ring_points",
 ]
 
