@@ -14,24 +14,12 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-use common::arena;
+use common::{arena, free_points};
 use fuzzynav_core::nomad200::Nomad200;
 use fuzzynav_core::rng::Rng;
-use fuzzynav_core::world::World;
 use std::hint::black_box;
 
 const RAYS: usize = 4096;
-
-fn free_points(world: &World, n: usize, rng: &mut Rng) -> Vec<[f64; 2]> {
-    let mut points = Vec::with_capacity(n);
-    while points.len() < n {
-        let p = [rng.uniform(0.0, 20.0), rng.uniform(0.0, 20.0)];
-        if !world.collides_disk(p, 0.3, false).expect("query") {
-            points.push(p);
-        }
-    }
-    points
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -31,3 +31,15 @@ pub fn arena(obstacles: usize, rng: &mut Rng) -> World {
     }
     world
 }
+
+/// `n` points of the arena with no obstacle within 0.3 m (ray origins and poses).
+pub fn free_points(world: &World, n: usize, rng: &mut Rng) -> Vec<[f64; 2]> {
+    let mut points = Vec::with_capacity(n);
+    while points.len() < n {
+        let p = [rng.uniform(0.0, 20.0), rng.uniform(0.0, 20.0)];
+        if !world.collides_disk(p, 0.3, false).expect("query") {
+            points.push(p);
+        }
+    }
+    points
+}
