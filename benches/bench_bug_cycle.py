@@ -13,6 +13,12 @@ Run from the repository root (with fuzzynav installed)::
 
     python benches/bench_bug_cycle.py             # about 10 s
     python benches/bench_bug_cycle.py --profile   # and the cProfile of one pass, top 15
+
+For instruction counts, which a shared machine's load does not move, ``--once bug1 --rooms 3``
+runs that Bug once on the first rooms, untimed, and prints the cycles run: the difference of
+two builds' callgrind totals divided by the cycles is the change a cycle::
+
+    valgrind --tool=callgrind python benches/bench_bug_cycle.py --once bug1 --rooms 3
 """
 
 from __future__ import annotations
@@ -41,12 +47,12 @@ BUGS = ("bug1", "bug2-left", "bug2-right")
 ROOMS = range(10)
 
 
-def one_pass(controller: str) -> tuple[float, float, int]:
+def one_pass(controller: str, rooms: range = ROOMS) -> tuple[float, float, int]:
     """Wall time (s), CPU time (s) and cycles of ``controller`` on every room."""
-    scenarios = [room(seed) for seed in ROOMS]
+    scenarios = [room(seed) for seed in rooms]
     gc.collect()
     t0, c0 = time.perf_counter(), time.process_time()
-    cycles = sum(len(run(s, controller, seed).trace) for seed, s in zip(ROOMS, scenarios, strict=True))
+    cycles = sum(len(run(s, controller, seed).trace) for seed, s in zip(rooms, scenarios, strict=True))
     return time.perf_counter() - t0, time.process_time() - c0, cycles
 
 
@@ -64,7 +70,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--profile", action="store_true", help="print the cProfile of one bug1 pass")
+    parser.add_argument("--once", choices=BUGS, help="run this Bug once, untimed (for callgrind)")
+    parser.add_argument("--rooms", type=int, default=len(ROOMS), help="rooms for --once")
     args = parser.parse_args()
+    if args.once:
+        print(f"{args.once}: {one_pass(args.once, range(args.rooms))[2]} cycles")
+        return 0
     console = Console()
     table = Table(title=f"Bug control cycle, hand-made rooms {ROOMS.start}-{ROOMS.stop - 1} (default noise)")
     columns = ("controller", "cycles", "us per cycle (best)", "CPU us per cycle", "Simulator.step (CPU us)")
