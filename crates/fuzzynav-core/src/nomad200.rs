@@ -17,6 +17,8 @@
 //! comes within `bumper_travel_m` of the body at a bearing in its arc.
 
 use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::geometry::Vec2;
+use crate::ray_grid::Nearby;
 use crate::rng::Rng;
 use crate::units::{degrees, inches};
 use crate::world::World;
@@ -228,11 +230,12 @@ impl Nomad200 {
         // within the shorter range is the same hit.
         let sonar_axis = has_axis(self.sonar_cone_rad, self.sonar_rays);
         let mut axis_m = vec![hi; if sonar_axis { sonar_ring.len() } else { 0 }];
-        world.cast_many_unchecked(
-            sonar_ring.iter().map(|&((s, c), origin)| (origin, [c, s], hi)),
-            known_only,
-            &mut axis_m,
-        );
+        // Every ray starts on the sensor ring and ends within its sensor's range: the rays
+        // test only the obstacles within that reach of the centre (the same distances).
+        let ring_m = self.sensor_ring_radius_m;
+        let (mut sonar_near, mut ir_near) =
+            (world.nearby([x, y], ring_m + hi, known_only), world.nearby([x, y], ring_m + ir_max, known_only));
+        sonar_near.cast_many(sonar_ring.iter().map(|&((s, c), origin)| (origin, [c, s], hi)), &mut axis_m);
         let ir_shares_axis =
             sonar_axis && self.ir_count == self.sonar_count && has_axis(self.ir_beam_rad, self.ir_rays) && ir_max <= hi;
         let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(self.ir_count) };
@@ -243,7 +246,8 @@ impl Nomad200 {
         // sensor are independent and go to the world as one batch. Ray directions are the
         // axis rotated by each offset's (sin, cos), computed once per cone; a ray on the axis
         // (offset exactly 0) is skipped when `start` already is its range.
-        let nearest = |ring: &[((f64, f64), [f64; 2])],
+        let nearest = |near: &mut Nearby<'_>,
+                       ring: &[((f64, f64), [f64; 2])],
                        offsets: &[(f64, (f64, f64))],
                        start: &dyn Fn(usize) -> f64,
                        axis_done: bool|
@@ -252,19 +256,30 @@ impl Nomad200 {
                 offsets.iter().copied().filter(|&(off, _)| !(off == 0.0 && axis_done)).collect();
             let per = offsets.len();
             let mut ranges = vec![0.0; ring.len() * per];
-            let rays = ring.iter().enumerate().flat_map(|(i, &(axis, origin))| {
-                offsets.iter().map(move |&(off, turn)| {
-                    let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
-                    (origin, [c, s], start(i))
-                })
-            });
-            world.cast_many_unchecked(rays, known_only, &mut ranges);
+            if per > 0 {
+                // A sensor's rays at a time, against the obstacles in the box of their origin
+                // and ends only: after the axis ray's hit, that box is small.
+                let mut rays: Vec<(Vec2, Vec2, f64)> = Vec::with_capacity(per);
+                for (i, (&(axis, origin), out)) in ring.iter().zip(ranges.chunks_mut(per)).enumerate() {
+                    let reach = start(i);
+                    let (mut min, mut max) = (origin, origin);
+                    rays.clear();
+                    for &(off, turn) in &offsets {
+                        let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
+                        let end = [origin[0] + reach * c, origin[1] + reach * s];
+                        min = [min[0].min(end[0]), min[1].min(end[1])];
+                        max = [max[0].max(end[0]), max[1].max(end[1])];
+                        rays.push((origin, [c, s], reach));
+                    }
+                    near.cast_group(min, max, rays.iter().copied(), out);
+                }
+            }
             (0..ring.len()).map(|i| ranges[i * per..(i + 1) * per].iter().fold(start(i), |a, &b| a.min(b))).collect()
         };
         let sonar_start = |i: usize| if sonar_axis { axis_m[i] } else { hi };
         let ir_start = |i: usize| if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
-        let sonar_r = nearest(&sonar_ring, &sonar_offsets, &sonar_start, sonar_axis);
-        let ir_r = nearest(&ir_ring, &ir_offsets, &ir_start, ir_shares_axis);
+        let sonar_r = nearest(&mut sonar_near, &sonar_ring, &sonar_offsets, &sonar_start, sonar_axis);
+        let ir_r = nearest(&mut ir_near, &ir_ring, &ir_offsets, &ir_start, ir_shares_axis);
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 
         let sonar_m = sonar_r

@@ -53,15 +53,32 @@ const BRUTE_MAX: usize = 32;
 /// exit or is infinite. No NaN can arise: `inv` is never 0 and `FAR − origin` never 0.
 const FAR: f64 = 1e300;
 
-/// Every primitive's padded box, one column per bound, in build order, padded with empty
-/// boxes at [`FAR`] to a multiple of [`LANES`]: contiguous lanes the compiler loads and tests
-/// two at a time.
-#[derive(Clone, Debug, Default)]
-struct BoxColumns {
-    lo_x: Vec<f64>,
-    lo_y: Vec<f64>,
-    hi_x: Vec<f64>,
-    hi_y: Vec<f64>,
+/// Up to [`BRUTE_MAX`] primitives' padded boxes, one column per bound, in build order, the
+/// first `count` lanes used and the others empty boxes at [`FAR`]: contiguous lanes the
+/// compiler loads and tests two at a time, up to the multiple of [`LANES`] after `count`. `ids[j]` is lane `j`'s
+/// primitive. All of a small grid's primitives ([`RayGrid::build`]), or those near a point
+/// ([`RayGrid::local`]).
+#[derive(Clone, Debug)]
+pub struct BoxColumns {
+    count: usize,
+    lo_x: [f64; BRUTE_MAX],
+    lo_y: [f64; BRUTE_MAX],
+    hi_x: [f64; BRUTE_MAX],
+    hi_y: [f64; BRUTE_MAX],
+    ids: [u32; BRUTE_MAX],
+}
+
+impl Default for BoxColumns {
+    fn default() -> Self {
+        BoxColumns {
+            count: 0,
+            lo_x: [FAR; BRUTE_MAX],
+            lo_y: [FAR; BRUTE_MAX],
+            hi_x: [FAR; BRUTE_MAX],
+            hi_y: [FAR; BRUTE_MAX],
+            ids: [0; BRUTE_MAX],
+        }
+    }
 }
 
 impl BoxColumns {
@@ -74,8 +91,10 @@ impl BoxColumns {
     /// infinite `inv`) drops out of the `fmax`/`fmin` as in [`box_hit`]: the test only widens.
     #[inline(always)]
     fn entered(&self, origin: Vec2, inv: Vec2, best: f64) -> u32 {
-        let (near_x, far_x) = if inv[0] >= 0.0 { (&self.lo_x, &self.hi_x) } else { (&self.hi_x, &self.lo_x) };
-        let (near_y, far_y) = if inv[1] >= 0.0 { (&self.lo_y, &self.hi_y) } else { (&self.hi_y, &self.lo_y) };
+        let n = self.count.div_ceil(LANES) * LANES;
+        let (lo_x, lo_y, hi_x, hi_y) = (&self.lo_x[..n], &self.lo_y[..n], &self.hi_x[..n], &self.hi_y[..n]);
+        let (near_x, far_x) = if inv[0] >= 0.0 { (lo_x, hi_x) } else { (hi_x, lo_x) };
+        let (near_y, far_y) = if inv[1] >= 0.0 { (lo_y, hi_y) } else { (hi_y, lo_y) };
         // One box a step into an array of 0/1 bytes, then eight bytes at a time into bits: a
         // loop the compiler vectorizes with contiguous loads (a mask built inside the loop, by
         // a shift per box, it vectorized across iterations with shuffles).
@@ -87,6 +106,22 @@ impl BoxColumns {
             *h = u8::from(t_in <= t_out);
         }
         hit.as_chunks::<8>().0.iter().enumerate().fold(0, |m, (i, bytes)| m | byte_bits(*bytes) << (8 * i))
+    }
+
+    /// Appends primitive `k`'s box `[lo, hi]` (there must be room: fewer than [`BRUTE_MAX`]).
+    /// The next lane, if any, becomes an empty box: the padding lane of an odd count.
+    fn push(&mut self, k: u32, (lo, hi): (Vec2, Vec2)) {
+        let j = self.count;
+        (self.lo_x[j], self.lo_y[j], self.hi_x[j], self.hi_y[j], self.ids[j]) = (lo[0], lo[1], hi[0], hi[1], k);
+        if j + 1 < BRUTE_MAX {
+            (self.lo_x[j + 1], self.lo_y[j + 1], self.hi_x[j + 1], self.hi_y[j + 1]) = (FAR, FAR, FAR, FAR);
+        }
+        self.count += 1;
+    }
+
+    /// No box (lanes are overwritten by the next pushes).
+    fn clear(&mut self) {
+        self.count = 0;
     }
 }
 
@@ -207,6 +242,96 @@ fn box_entry(min: Vec2, max: Vec2, origin: Vec2, inv: Vec2, best: f64) -> f64 {
     }
 }
 
+/// Entries of the cells' lists [`RayGrid::nearby`] reads before it leaves the rays to the
+/// grid walk (an obstacle listed in several cells counts once per cell).
+const NEARBY_MAX_LISTED: usize = 4 * BRUTE_MAX;
+
+/// Words of the bit set of primitives [`RayGrid::nearby`] collects: grids of up to 256.
+const NEARBY_SEEN_WORDS: usize = 4;
+
+/// A grid's primitives near a point ([`RayGrid::nearby`]).
+#[derive(Clone, Debug)]
+pub struct Nearby<'a> {
+    grid: &'a RayGrid,
+    /// `None`: too many; the rays walk the grid.
+    local: Option<BoxColumns>,
+    /// Where [`Nearby::cast_group`] narrows `local` down, reused from group to group.
+    group: BoxColumns,
+}
+
+impl<'a> Nearby<'a> {
+    /// [`RayGrid::cast_many`] for rays that stay within the reach given to [`RayGrid::nearby`]:
+    /// the same distances (up to the sign of a zero where an origin lies inside two
+    /// primitives), from the nearby primitives alone. Each ray tests all their boxes at once
+    /// and clips those it enters, in build order. Rays beyond `out.len()` are not cast.
+    pub fn cast_many(&self, rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>, out: &mut [f64]) {
+        match &self.local {
+            Some(local) => self.grid.cast_local(local, rays, out),
+            None => self.grid.cast_many(rays, out),
+        }
+    }
+
+    /// [`Nearby::cast_many`] for a group of rays that stay in the box `[min, max]`, smaller
+    /// than the reach given to [`RayGrid::nearby`], such as a sensor's cone (the box of its
+    /// origin and its rays' ends): against only the nearby primitives whose box overlaps it,
+    /// fewer boxes for each ray to test.
+    pub fn cast_group(
+        &mut self,
+        min: Vec2,
+        max: Vec2,
+        rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>,
+        out: &mut [f64],
+    ) {
+        let Some(local) = &self.local else {
+            // Too many near the reach's centre; maybe not in the group's box.
+            if self.grid.local_into(min, max, &mut self.group) {
+                self.grid.cast_local(&self.group, rays, out);
+            } else {
+                self.grid.cast_many(rays, out);
+            }
+            return;
+        };
+        let Some((min, max)) = widened(min, max) else {
+            self.grid.cast_many(rays, out);
+            return;
+        };
+        let group = &mut self.group;
+        group.clear();
+        for j in 0..local.count {
+            let (lo, hi) = ([local.lo_x[j], local.lo_y[j]], [local.hi_x[j], local.hi_y[j]]);
+            if !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1]) {
+                group.push(local.ids[j], (lo, hi));
+            }
+        }
+        self.grid.cast_local(group, rays, out);
+    }
+
+    /// Whether the rays test the nearby primitives rather than walk the grid.
+    pub fn is_local(&self) -> bool {
+        self.local.is_some()
+    }
+}
+
+/// The box `[min, max]` widened by 1e-6 of its scale on every side, so that rounding in the
+/// rays' and boxes' coordinates cannot put a reachable primitive outside it; `None` when it is
+/// not finite or empty.
+fn widened(min: Vec2, max: Vec2) -> Option<(Vec2, Vec2)> {
+    let scale = min[0].abs().max(min[1].abs()).max(max[0].abs()).max(max[1].abs()).max(1.0);
+    let pad = 1e-6 * scale;
+    let (min, max) = ([min[0] - pad, min[1] - pad], [max[0] + pad, max[1] + pad]);
+    let finite = min.iter().chain(&max).all(|v| v.is_finite());
+    (finite && min[0] <= max[0] && min[1] <= max[1]).then_some((min, max))
+}
+
+/// The inverse of a ray's direction for the box and cell tests: a zero component becomes a
+/// tiny one of the same sign, so they stay conservative and no 0·inf NaN can arise (the clip
+/// uses the true direction).
+#[inline(always)]
+fn inverse(dir: Vec2) -> Vec2 {
+    let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
+    [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])]
+}
+
 impl RayGrid {
     /// Builds the grid over `(index, polygon)` pairs.
     pub fn build<'a>(polygons: impl IntoIterator<Item = (usize, &'a ConvexPolygon)>) -> RayGrid {
@@ -286,20 +411,13 @@ impl RayGrid {
         grid
     }
 
-    /// The boxes of all primitives in columns, in build order.
+    /// The boxes of all primitives in columns, in build order (at most [`BRUTE_MAX`]).
     fn columns(&self) -> BoxColumns {
-        let n = self.boxes.len().div_ceil(LANES) * LANES;
-        let column = |bound: fn(&(Vec2, Vec2)) -> f64| {
-            let mut col: Vec<f64> = self.boxes.iter().map(bound).collect();
-            col.resize(n, FAR);
-            col
-        };
-        BoxColumns {
-            lo_x: column(|b| b.0[0]),
-            lo_y: column(|b| b.0[1]),
-            hi_x: column(|b| b.1[0]),
-            hi_y: column(|b| b.1[1]),
+        let mut columns = BoxColumns::default();
+        for (k, &b) in self.boxes.iter().enumerate().take(BRUTE_MAX) {
+            columns.push(k as u32, b);
         }
+        columns
     }
 
     /// Column and row ranges (inclusive) of the cells the box `[lo, hi]` touches.
@@ -424,10 +542,7 @@ impl RayGrid {
     /// What a ray's trace needs that does not depend on what it meets.
     #[inline(always)]
     fn prepare(&self, origin: Vec2, dir: Vec2, max_t: f64) -> Prepared {
-        // A zero component becomes a tiny one of the same sign in the box and cell tests only:
-        // they stay conservative and no 0·inf NaN can arise. The clip uses the true direction.
-        let tiny = |d: f64| if d == 0.0 { 1e-300_f64.copysign(d) } else { d };
-        let inv = [1.0 / tiny(dir[0]), 1.0 / tiny(dir[1])];
+        let inv = inverse(dir);
         let mut ray = Prepared { origin, dir, inv, max_t, ..Prepared::default() };
         if self.ids.len() <= BRUTE_MAX {
             ray.boxes_entered = self.all.entered(origin, inv, max_t);
@@ -522,6 +637,95 @@ impl RayGrid {
             list = (self.starts[cell], self.starts[cell + 1]);
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
+    }
+
+    /// [`RayGrid::cast_many`] against the primitives of `local` alone.
+    fn cast_local(&self, local: &BoxColumns, rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>, out: &mut [f64]) {
+        for (slot, (origin, dir, max_t)) in out.iter_mut().zip(rays) {
+            let mut mask = local.entered(origin, inverse(dir), max_t);
+            let mut best = max_t;
+            while mask != 0 {
+                let j = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let t = self.clip(local.ids[j] as usize, origin, dir, best);
+                if t < best {
+                    best = t;
+                }
+            }
+            *slot = best;
+        }
+    }
+
+    /// The primitives that rays within `reach_m` of `center` can meet, for [`Nearby::cast_many`]:
+    /// those whose padded box overlaps the square of half-side `reach_m` (plus a margin of
+    /// 1e-6 of the scale for rounding) about `center`, in build order, as [`BoxColumns`]. When
+    /// there are more than [`BRUTE_MAX`] of them, the cells the square touches list more than
+    /// [`NEARBY_MAX_LISTED`] entries, or the grid has more than 64 × [`NEARBY_SEEN_WORDS`]
+    /// primitives, the rays walk the whole grid instead.
+    ///
+    /// A Nomad 200 scan is such a set of rays: all start on the sensor ring and end within the
+    /// sonar range. In the experiment's worlds (36 m × 36 m, 28 to 67 obstacles, cells about
+    /// 6 m wide listing several obstacles each) the square around a robot holds a handful, and
+    /// the 1.1 m one of its IR rays one or two, where the walk tested every box listed in the
+    /// cells it crossed.
+    pub fn nearby(&self, center: Vec2, reach_m: f64) -> Nearby<'_> {
+        let (min, max) = ([center[0] - reach_m, center[1] - reach_m], [center[0] + reach_m, center[1] + reach_m]);
+        Nearby { grid: self, local: self.local(min, max), group: BoxColumns::default() }
+    }
+
+    /// The primitives whose padded box overlaps `[min, max]` widened by the rounding margin
+    /// [`widened`], or `None` when they are too many for [`BoxColumns`] (see [`RayGrid::nearby`]).
+    fn local(&self, min: Vec2, max: Vec2) -> Option<BoxColumns> {
+        let mut columns = BoxColumns::default();
+        self.local_into(min, max, &mut columns).then_some(columns)
+    }
+
+    /// [`RayGrid::local`] into `columns`: false (and `columns` unspecified) when too many.
+    fn local_into(&self, min: Vec2, max: Vec2, columns: &mut BoxColumns) -> bool {
+        let n = self.ids.len();
+        if n == 0 || n > 64 * NEARBY_SEEN_WORDS {
+            return false;
+        }
+        let Some((min, max)) = widened(min, max) else {
+            return false;
+        };
+        columns.clear();
+        if max[0] < self.min[0] || max[1] < self.min[1] || min[0] > self.max[0] || min[1] > self.max[1] {
+            return true;
+        }
+        // The square's cells cover every primitive box that overlaps it: the cells of a box
+        // and of the square come from the same rounding, which is monotone.
+        let (c0, c1, r0, r1) = self.cell_range(min, max);
+        let mut seen = [0u64; NEARBY_SEEN_WORDS];
+        let mut listed = 0;
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let cell = r * self.cols + c;
+                let list = &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize];
+                listed += list.len();
+                if listed > NEARBY_MAX_LISTED {
+                    return false;
+                }
+                for &k in list {
+                    let (lo, hi) = self.boxes[k as usize];
+                    if !(hi[0] < min[0] || lo[0] > max[0] || hi[1] < min[1] || lo[1] > max[1]) {
+                        seen[k as usize / 64] |= 1 << (k % 64);
+                    }
+                }
+            }
+        }
+        for (w, &word) in seen.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let k = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if columns.count == BRUTE_MAX {
+                    return false;
+                }
+                columns.push(k as u32, self.boxes[k]);
+            }
+        }
+        true
     }
 
     /// Calls `visit` once with the caller's index of every primitive whose (padded) bounding
@@ -642,6 +846,71 @@ mod tests {
                 assert_eq!(got.to_bits(), expect.to_bits(), "n {n}, ray from {o:?} at {a}");
             }
         }
+    }
+
+    /// Rays within `reach` of `center`, some from inside boxes, some along lattice lines (the
+    /// boxes sit on a 0.25 m lattice), some ending exactly at the reach.
+    fn rays_near(rng: &mut Rng, center: Vec2, reach: f64, count: usize) -> Vec<(Vec2, Vec2, f64)> {
+        (0..count)
+            .map(|i| {
+                let (r, a) = (rng.uniform(0.0, 0.3 * reach), rng.uniform(-4.0, 4.0));
+                let mut origin = [center[0] + r * a.cos(), center[1] + r * a.sin()];
+                if i % 7 == 0 {
+                    origin = [(origin[0] * 4.0).round() / 4.0, origin[1]];
+                }
+                let angle =
+                    if i % 5 == 0 { (i % 4) as f64 * std::f64::consts::FRAC_PI_2 } else { rng.uniform(-4.0, 4.0) };
+                let dir = if i % 5 == 0 {
+                    [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]][i % 4]
+                } else {
+                    [angle.cos(), angle.sin()]
+                };
+                let max_t = if i % 3 == 0 { reach - r } else { rng.uniform(0.0, reach - r) };
+                (origin, dir, max_t)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn nearby_rays_match_the_grid_walk() {
+        let mut rng = Rng::new(11);
+        let mut local_casts = 0;
+        for (n, extent) in [(0, 5.0), (7, 10.0), (60, 36.0), (300, 50.0)] {
+            let polys = random_world(&mut rng, n, extent);
+            let grid = RayGrid::build(polys.iter().enumerate());
+            for trial in 0..40 {
+                let center = [rng.uniform(-2.0, extent + 2.0), rng.uniform(-2.0, extent + 2.0)];
+                let reach = [0.5, 1.2, 3.0, 6.7, 15.0][trial % 5];
+                let rays = rays_near(&mut rng, center, reach, 97);
+                let mut walk = vec![f64::NAN; rays.len()];
+                grid.cast_many(rays.iter().copied(), &mut walk);
+                let mut near = grid.nearby(center, reach);
+                local_casts += usize::from(near.is_local());
+                let mut got = vec![f64::NAN; rays.len()];
+                near.cast_many(rays.iter().copied(), &mut got);
+                // In groups of 4 rays, each in the box of its rays' origins and ends.
+                let mut grouped = vec![f64::NAN; rays.len()];
+                for (group, out) in rays.chunks(4).zip(grouped.chunks_mut(4)) {
+                    let ends = group.iter().flat_map(|&(o, d, t)| [o, [o[0] + t * d[0], o[1] + t * d[1]]]);
+                    let (min, max) = ends.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+                        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+                    });
+                    near.cast_group(min, max, group.iter().copied(), out);
+                }
+                for (i, &expect) in walk.iter().enumerate() {
+                    // Equal as numbers: an origin inside two primitives may read 0 or -0.
+                    assert_eq!(got[i], expect, "n {n}, centre {center:?}, reach {reach}, ray {:?}", rays[i]);
+                    assert_eq!(
+                        grouped[i], expect,
+                        "grouped: n {n}, centre {center:?}, reach {reach}, ray {:?}",
+                        rays[i]
+                    );
+                }
+            }
+        }
+        // Most of the sets were small enough to test the boxes directly, not all.
+        assert!(local_casts > 40, "{local_casts} local sets");
+        assert!(local_casts < 160, "{local_casts} local sets");
     }
 
     #[test]

@@ -16,7 +16,7 @@ use parry2d_f64::shape::ConvexPolygon;
 use crate::error::{bounded, finite, non_negative, positive, show, Error, Result};
 use crate::geometry::{box_polygon, closest_boundary_point, convex_polygon, Vec2};
 use crate::grid_map::GridMap;
-use crate::ray_grid::RayGrid;
+use crate::ray_grid::{Nearby, RayGrid};
 
 /// Thickness of the four boundary walls, outside the arena.
 pub const WALL_THICKNESS_M: f64 = 0.1;
@@ -208,6 +208,13 @@ impl World {
         out: &mut [f64],
     ) {
         self.grid(known_only).cast_many(rays, out);
+    }
+
+    /// The obstacles that rays staying within `reach_m` of `center` can meet, for casting
+    /// many such rays ([`Nearby::cast_many`], the same distances as
+    /// [`World::cast_many_unchecked`]); see [`RayGrid::nearby`].
+    pub fn nearby(&self, center: Vec2, reach_m: f64, known_only: bool) -> Nearby<'_> {
+        self.grid(known_only).nearby(center, reach_m)
     }
 
     /// Casts one ray per origin: `out[i]` is the distance from `origins[i]` in direction
