@@ -25,6 +25,7 @@ mod ray_cost;
 pub mod ray_grid;
 pub mod rng;
 pub mod simulator;
+pub mod sin_cos;
 pub mod units;
 pub mod vfh;
 pub mod wall_following;

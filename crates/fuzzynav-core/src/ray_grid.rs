@@ -379,21 +379,26 @@ impl RayGrid {
     /// [`RayGrid::cast_ray`] for each origin and direction angle: `out[i]` the distance of the
     /// nearest hit of ray `i`, `max_t` when it hits nothing. The lengths must match (the
     /// shortest is used otherwise). Same results as one `cast_ray` per ray with the direction
-    /// `[cos, sin]` of the angle.
+    /// `[cos, sin]` of the angle from [`crate::sin_cos::sin_cos_into`], which is
+    /// `libm::sincos`'s bit for bit (not std's `sin_cos`, glibc's on Linux, which may differ
+    /// by an ulp and between CPUs).
     ///
-    /// Rays go `BATCH` (32) at a time: first all their directions and starting cells, then their
-    /// walks. The set-up, a chain of dependent divisions, conversions and loads that is the
-    /// same for every ray, thus runs for independent rays back to back, where the processor
-    /// overlaps them, instead of each one waiting behind the previous ray's last branch.
+    /// Rays go `BATCH` (32) at a time: first all their directions (the batch's sines and
+    /// cosines in one vectorized pass) and starting cells, then their walks. The set-up, a
+    /// chain of dependent divisions, conversions and loads that is the same for every ray, thus
+    /// runs for independent rays back to back, where the processor overlaps them, instead of
+    /// each one waiting behind the previous ray's last branch.
     pub fn cast_rays(&self, origins: &[Vec2], angles_rad: &[f64], max_t: f64, out: &mut [f64]) {
         if self.ids.is_empty() {
             out.iter_mut().for_each(|slot| *slot = max_t);
             return;
         }
         let mut prepared = [Prepared::default(); BATCH];
+        let (mut sin, mut cos) = ([0.0; BATCH], [0.0; BATCH]);
         for ((origins, angles), out) in origins.chunks(BATCH).zip(angles_rad.chunks(BATCH)).zip(out.chunks_mut(BATCH)) {
-            for ((slot, &origin), &angle) in prepared.iter_mut().zip(origins).zip(angles) {
-                let (s, c) = angle.sin_cos();
+            crate::sin_cos::sin_cos_into(angles, &mut sin, &mut cos);
+            let directions = sin.iter().zip(&cos).take(angles.len());
+            for ((slot, &origin), (&s, &c)) in prepared.iter_mut().zip(origins).zip(directions) {
                 *slot = self.prepare(origin, [c, s], max_t);
             }
             for (ray, slot) in prepared.iter().zip(out.iter_mut()) {
@@ -637,7 +642,7 @@ mod tests {
             let mut out = vec![f64::NAN; origins.len()];
             grid.cast_rays(&origins, &angles, 20.0, &mut out);
             for ((&o, &a), &got) in origins.iter().zip(&angles).zip(&out) {
-                let (s, c) = a.sin_cos();
+                let (s, c) = libm::sincos(a);
                 let expect = grid.cast_ray(o, [c, s], 20.0).map_or(20.0, |h| h.1);
                 assert_eq!(got.to_bits(), expect.to_bits(), "n {n}, ray from {o:?} at {a}");
             }
