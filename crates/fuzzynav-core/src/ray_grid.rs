@@ -553,7 +553,12 @@ impl RayGrid {
             ray.boxes_entered = self.all.entered(origin, inv, max_t);
             return ray;
         }
-        let t_start = box_entry(self.min, self.max, origin, inv, max_t);
+        // An origin in the grid (the common case) starts there; `box_entry` would give 0 too.
+        let inside = origin[0] >= self.min[0]
+            && origin[0] <= self.max[0]
+            && origin[1] >= self.min[1]
+            && origin[1] <= self.max[1];
+        let t_start = if inside { 0.0 } else { box_entry(self.min, self.max, origin, inv, max_t) };
         ray.misses_grid = t_start == f64::INFINITY;
         // For a ray that misses the grid `p` is NaN or infinite; `col` and `row` still give
         // cells in range, and they are never visited.
