@@ -133,6 +133,59 @@ pub(crate) fn ray_offsets(cone_rad: f64, rays: usize) -> impl Iterator<Item = f6
     (0..rays).map(move |k| start + step * k as f64)
 }
 
+/// The (sin, cos) of a robot's sensor mount bearings and of its cone rays' offsets from the
+/// sensor axis: what every scan of that geometry rotates by the heading. Computed once per
+/// thread for the last geometry scanned (the libm calls were a scan's 25 of them, about 4,000
+/// instructions, 5 % of a read), with the same values as computing them each scan.
+#[derive(Debug, PartialEq)]
+struct ScanTrig {
+    /// `(sonar_count, ir_count, sonar_rays, ir_rays, sonar_cone_rad bits, ir_beam_rad bits)`.
+    key: (usize, usize, usize, usize, u64, u64),
+    sonar_mounts: Vec<(f64, f64)>,
+    ir_mounts: Vec<(f64, f64)>,
+    sonar_offsets: Vec<(f64, (f64, f64))>,
+    ir_offsets: Vec<(f64, (f64, f64))>,
+}
+
+thread_local! {
+    static SCAN_TRIG: std::cell::RefCell<Option<std::rc::Rc<ScanTrig>>> = const { std::cell::RefCell::new(None) };
+}
+
+impl ScanTrig {
+    fn key(robot: &Nomad200) -> (usize, usize, usize, usize, u64, u64) {
+        let r = robot;
+        (r.sonar_count, r.ir_count, r.sonar_rays, r.ir_rays, r.sonar_cone_rad.to_bits(), r.ir_beam_rad.to_bits())
+    }
+
+    fn compute(robot: &Nomad200) -> ScanTrig {
+        let mounts = |n: usize| (0..n).map(|i| (TAU * i as f64 / n as f64).sin_cos()).collect();
+        let offsets = |cone: f64, rays: usize| ray_offsets(cone, rays).map(|off| (off, off.sin_cos())).collect();
+        ScanTrig {
+            key: ScanTrig::key(robot),
+            sonar_mounts: mounts(robot.sonar_count),
+            ir_mounts: mounts(robot.ir_count),
+            sonar_offsets: offsets(robot.sonar_cone_rad, robot.sonar_rays),
+            ir_offsets: offsets(robot.ir_beam_rad, robot.ir_rays),
+        }
+    }
+
+    /// This thread's tables for `robot`'s geometry, computed if the last ones were another's.
+    fn of(robot: &Nomad200) -> std::rc::Rc<ScanTrig> {
+        let key = ScanTrig::key(robot);
+        SCAN_TRIG.with(|cell| {
+            let mut slot = cell.borrow_mut();
+            match &*slot {
+                Some(trig) if trig.key == key => trig.clone(),
+                _ => {
+                    let trig = std::rc::Rc::new(ScanTrig::compute(robot));
+                    *slot = Some(trig.clone());
+                    trig
+                }
+            }
+        })
+    }
+}
+
 impl Nomad200 {
     /// Checks every parameter; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
@@ -204,26 +257,25 @@ impl Nomad200 {
         finite("pose.theta", pose[2])?;
         let [x, y, theta] = pose;
         // The (sin, cos) of each sensor's axis and its position, for a ring of `n`: the mount
-        // bearing's (sin, cos) rotated by the heading's, so one libm call per sensor and one
-        // for the pose instead of one per ray. The sonar and IR rings share them when they have
-        // as many sensors.
+        // bearing's (sin, cos) rotated by the heading's, so one libm call for the pose instead
+        // of one per ray. The mounts' and the cone offsets' (sin, cos) are the same every scan
+        // for the same geometry: [`ScanTrig`] keeps them. The sonar and IR rings share them
+        // when they have as many sensors.
+        let trig = ScanTrig::of(self);
         let (st, ct) = theta.sin_cos();
         let rotate = |(s, c): (f64, f64), (sb, cb): (f64, f64)| (s * cb + c * sb, c * cb - s * sb);
-        let ring = |n: usize| -> Vec<((f64, f64), [f64; 2])> {
-            (0..n)
-                .map(|i| {
-                    let (s, c) = rotate((st, ct), (TAU * i as f64 / n as f64).sin_cos());
+        let ring = |mounts: &[(f64, f64)]| -> Vec<((f64, f64), [f64; 2])> {
+            mounts
+                .iter()
+                .map(|&mount| {
+                    let (s, c) = rotate((st, ct), mount);
                     ((s, c), [x + self.sensor_ring_radius_m * c, y + self.sensor_ring_radius_m * s])
                 })
                 .collect()
         };
-        let cone_offsets = |cone: f64, rays: usize| -> Vec<(f64, (f64, f64))> {
-            ray_offsets(cone, rays).map(|off| (off, off.sin_cos())).collect()
-        };
-        let (sonar_offsets, ir_offsets) =
-            (cone_offsets(self.sonar_cone_rad, self.sonar_rays), cone_offsets(self.ir_beam_rad, self.ir_rays));
+        let (sonar_offsets, ir_offsets) = (&trig.sonar_offsets, &trig.ir_offsets);
         let has_axis = |cone: f64, rays: usize| ray_offsets(cone, rays).any(|off| off == 0.0);
-        let sonar_ring = ring(self.sonar_count);
+        let sonar_ring = ring(&trig.sonar_mounts);
         let (lo, hi, ir_max) = (self.sonar_min_range_m, self.sonar_max_range_m, self.ir_max_range_m);
         // Each sonar's axis ray, cast first to the full sonar range. An IR sensor on the same
         // bearing with an axis ray of its own reads min(that, IR range) from it: the nearest hit
@@ -233,12 +285,12 @@ impl Nomad200 {
         // Every ray starts on the sensor ring and ends within its sensor's range: the rays
         // test only the obstacles within that reach of the centre (the same distances).
         let ring_m = self.sensor_ring_radius_m;
-        let (mut sonar_near, mut ir_near) =
-            (world.nearby([x, y], ring_m + hi, known_only), world.nearby([x, y], ring_m + ir_max, known_only));
+        let mut sonar_near = world.nearby([x, y], ring_m + hi, known_only);
+        let mut ir_near = world.nearby([x, y], ring_m + ir_max, known_only);
         sonar_near.cast_many(sonar_ring.iter().map(|&((s, c), origin)| (origin, [c, s], hi)), &mut axis_m);
         let ir_shares_axis =
             sonar_axis && self.ir_count == self.sonar_count && has_axis(self.ir_beam_rad, self.ir_rays) && ir_max <= hi;
-        let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(self.ir_count) };
+        let ir_ring = if self.ir_count == self.sonar_count { sonar_ring.clone() } else { ring(&trig.ir_mounts) };
         // The nearest hit over each sensor's cone: the least of `start(i)` (the range already
         // known: the axis ray's, or the maximum) and each ray's range cast up to it. A ray
         // cast up to any bound reads min(nearest hit, bound), so this equals casting the
@@ -278,8 +330,8 @@ impl Nomad200 {
         };
         let sonar_start = |i: usize| if sonar_axis { axis_m[i] } else { hi };
         let ir_start = |i: usize| if ir_shares_axis { axis_m[i].min(ir_max) } else { ir_max };
-        let sonar_r = nearest(&mut sonar_near, &sonar_ring, &sonar_offsets, &sonar_start, sonar_axis);
-        let ir_r = nearest(&mut ir_near, &ir_ring, &ir_offsets, &ir_start, ir_shares_axis);
+        let sonar_r = nearest(&mut sonar_near, &sonar_ring, sonar_offsets, &sonar_start, sonar_axis);
+        let ir_r = nearest(&mut ir_near, &ir_ring, ir_offsets, &ir_start, ir_shares_axis);
         let mut noise = |std: f64| rng.as_deref_mut().map_or(0.0, |r| std * r.standard_normal());
 
         let sonar_m = sonar_r
@@ -443,6 +495,34 @@ mod tests {
                 assert!((r - p).abs() < 6.0 * (0.01 + 0.02 * p));
             }
         }
+    }
+
+    #[test]
+    fn scan_trig_follows_the_geometry_scanned() {
+        let w = world();
+        let pose = [3.0, 3.0, 0.3];
+        let a = Nomad200::default();
+        let geometries = [
+            Nomad200 { sonar_rays: 7, ..Nomad200::default() },
+            Nomad200 { ir_count: 8, ir_beam_rad: 0.3, ..Nomad200::default() },
+            Nomad200 { sonar_count: 12, sonar_cone_rad: 0.5, ir_rays: 1, ..Nomad200::default() },
+        ];
+        let first = a.predict(&w, pose, false).unwrap();
+        for b in &geometries {
+            let tables = ScanTrig::of(b);
+            assert_eq!(*tables, ScanTrig::compute(b));
+            assert_eq!(tables.sonar_offsets.len(), b.sonar_rays);
+            assert_eq!(tables.ir_mounts.len(), b.ir_count);
+            let with_b = b.predict(&w, pose, false).unwrap();
+            assert_eq!(with_b.sonar_m.len(), b.sonar_count);
+            assert_eq!(with_b.ir_m.len(), b.ir_count);
+            // Back to the default geometry: the same scan as before, not one with b's tables.
+            assert_eq!(a.predict(&w, pose, false).unwrap(), first);
+            assert_eq!(*ScanTrig::of(&a), ScanTrig::compute(&a));
+        }
+        // The tables are used: a wider cone reads the wall box at x = 6 m otherwise.
+        let wide = Nomad200 { sonar_cone_rad: 1.2, ..Nomad200::default() };
+        assert_ne!(wide.predict(&w, pose, false).unwrap().sonar_m, first.sonar_m);
     }
 
     #[test]

@@ -54,8 +54,9 @@ const BRUTE_MAX: usize = 32;
 const FAR: f64 = 1e300;
 
 /// Up to [`BRUTE_MAX`] primitives' padded boxes, one column per bound, in build order, the
-/// first `count` lanes used and the others empty boxes at [`FAR`]: contiguous lanes the
-/// compiler loads and tests two at a time, up to the multiple of [`LANES`] after `count`. `ids[j]` is lane `j`'s
+/// first `count` lanes used and the next one, when `count` is odd, an empty box at [`FAR`]:
+/// contiguous lanes the compiler loads and tests two at a time, up to the multiple of
+/// [`LANES`] after `count`. `ids[j]` is lane `j`'s
 /// primitive. All of a small grid's primitives ([`RayGrid::build`]), or those near a point
 /// ([`RayGrid::local`]).
 #[derive(Clone, Debug)]
@@ -69,13 +70,14 @@ pub struct BoxColumns {
 }
 
 impl Default for BoxColumns {
+    /// No box. The lanes are zeros, never read: [`BoxColumns::push`] writes the padding lane.
     fn default() -> Self {
         BoxColumns {
             count: 0,
-            lo_x: [FAR; BRUTE_MAX],
-            lo_y: [FAR; BRUTE_MAX],
-            hi_x: [FAR; BRUTE_MAX],
-            hi_y: [FAR; BRUTE_MAX],
+            lo_x: [0.0; BRUTE_MAX],
+            lo_y: [0.0; BRUTE_MAX],
+            hi_x: [0.0; BRUTE_MAX],
+            hi_y: [0.0; BRUTE_MAX],
             ids: [0; BRUTE_MAX],
         }
     }
