@@ -6,6 +6,7 @@
 //! fuzzylite-language rule files ([`fll`]). It knows nothing of Python; `fuzzynav-py` binds it.
 
 pub mod boundary_trail;
+pub mod bug;
 pub mod c_space;
 pub mod controller_inputs;
 pub mod error;
