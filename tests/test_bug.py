@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from bug_reference import BugRun
 from bug_worlds import box_by_the_wall, closed_room, separated_boxes, spiral, u_trap
 from fuzzynav import ConfigError, Nomad200, Scenario, Simulator, World, run
-from fuzzynav.bug import BugParams, BugRun
+from fuzzynav.bug import BugParams
 from fuzzynav.run_result import BEHAVIORS
 from hand_made_worlds import room
 

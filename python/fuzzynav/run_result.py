@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from fuzzynav._fuzzynav import Simulator
 
-__all__ = ["BEHAVIORS", "RunRecorder", "RunResult", "Trace"]
+__all__ = ["BEHAVIORS", "RunRecorder", "RunResult", "Trace", "run_result"]
 
 #: Behavior names, indexed by ``Trace.behavior``: the fuzzy controller's four (the rule files'
 #: output order), then the Bug baselines' states (``fuzzynav.bug``; GO_TO_LEAVE_POINT is Bug1's
@@ -124,8 +124,7 @@ class RunRecorder:
 
     def counts(self) -> dict[str, int]:
         """Cycles per behavior, in the order each first ran."""
-        tally = Counter(self.chosen)
-        return {BEHAVIORS[i]: tally[i] for i in dict.fromkeys(self.chosen)}
+        return _counts(self.chosen)
 
     def result(
         self,
@@ -136,29 +135,55 @@ class RunRecorder:
         plans_xy: tuple[NDArray[np.float64], ...] = (),
     ) -> RunResult:
         """The run's outcome, ended for ``reason``, with the recorded trace."""
-        sim = self.sim
         table = np.array(self.rows, dtype=np.float64).reshape(-1, _COLUMNS)
-        trace = Trace(
-            time_s=table[:, 0].copy(),
-            true_pose=table[:, 1:4].copy(),
-            believed_pose=table[:, 4:7].copy(),
-            behavior=np.array(self.chosen, dtype=np.int8),
-            inputs=table[:, 7:12].copy(),
-            subgoal_xy=table[:, 12:14].copy(),
-        )
-        tx, ty, _ = sim.truth
-        bx, by, _ = sim.believed
-        return RunResult(
-            controller=controller,
-            seed=seed,
-            success=reason == "goal",
-            reason=reason,
-            time_s=sim.clock_s,
-            path_length_m=sim.path_length_m,
-            collisions=sim.collisions,
-            final_error_m=math.hypot(tx - bx, ty - by),
-            goal_distance_m=math.hypot(tx - goal_xy[0], ty - goal_xy[1]),
-            behavior_counts=self.counts(),
-            plans_xy=plans_xy,
-            trace=trace,
-        )
+        behavior = np.array(self.chosen, dtype=np.int8)
+        return run_result(self.sim, controller, seed, reason, goal_xy, table, behavior, plans_xy)
+
+
+def _counts(chosen: list[int]) -> dict[str, int]:
+    """Cycles per behavior index, by name, in the order each first ran."""
+    tally = Counter(chosen)
+    return {BEHAVIORS[i]: tally[i] for i in dict.fromkeys(chosen)}
+
+
+def run_result(
+    sim: Simulator,
+    controller: str,
+    seed: int,
+    reason: str,
+    goal_xy: tuple[float, float],
+    table: NDArray[np.float64],
+    behavior: NDArray[np.int8],
+    plans_xy: tuple[NDArray[np.float64], ...] = (),
+) -> RunResult:
+    """The outcome of a run that ended on ``sim`` for ``reason``, from its finished trace.
+
+    ``table`` holds ``RunRecorder``'s rows, (n, 14): clock, true pose, believed pose, the five
+    inputs, subgoal; ``behavior`` (n,) the ``BEHAVIORS`` index of each row. A loop that records
+    outside Python (the Bugs' in Rust) hands them over here; ``RunRecorder.result`` does too.
+    """
+    table = table.reshape(-1, _COLUMNS)
+    trace = Trace(
+        time_s=table[:, 0].copy(),
+        true_pose=table[:, 1:4].copy(),
+        believed_pose=table[:, 4:7].copy(),
+        behavior=np.asarray(behavior, dtype=np.int8),
+        inputs=table[:, 7:12].copy(),
+        subgoal_xy=table[:, 12:14].copy(),
+    )
+    tx, ty, _ = sim.truth
+    bx, by, _ = sim.believed
+    return RunResult(
+        controller=controller,
+        seed=seed,
+        success=reason == "goal",
+        reason=reason,
+        time_s=sim.clock_s,
+        path_length_m=sim.path_length_m,
+        collisions=sim.collisions,
+        final_error_m=math.hypot(tx - bx, ty - by),
+        goal_distance_m=math.hypot(tx - goal_xy[0], ty - goal_xy[1]),
+        behavior_counts=_counts(trace.behavior.tolist()),
+        plans_xy=plans_xy,
+        trace=trace,
+    )

@@ -6,6 +6,7 @@
 //! the argument.
 
 mod boundary_trail;
+mod bug;
 mod controller_inputs;
 mod detach;
 mod errors;
@@ -55,6 +56,7 @@ fn _fuzzynav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<wall_following::WallEstimate>()?;
     m.add_function(wrap_pyfunction!(wall_following::ring_points, m)?)?;
     m.add_function(wrap_pyfunction!(wall_following::follow_wall, m)?)?;
+    m.add_function(wrap_pyfunction!(bug::run_bug_loop, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -19,7 +19,14 @@ pub struct Simulator {
 }
 
 impl Simulator {
-    fn refresh_scan(&mut self, py: Python<'_>) -> PyResult<()> {
+    /// The core simulator, for a binding that runs a whole loop on it (`run_bug_loop`); call
+    /// [`Simulator::refresh_scan`] after stepping it.
+    pub(crate) fn core_mut(&mut self) -> &mut CoreSimulator {
+        &mut self.inner
+    }
+
+    /// Makes `scan` the core simulator's latest scan.
+    pub(crate) fn refresh_scan(&mut self, py: Python<'_>) -> PyResult<()> {
         self.scan = Py::new(py, Scan::from_core(self.inner.scan().clone()))?;
         Ok(())
     }

@@ -194,6 +194,21 @@ pub fn ring_points(
     Ok(points.into_iter().map(|p| p.map(|p| (p.bearing_rad, p.x_m, p.y_m))).collect())
 }
 
+/// `WallFollowingParams`' six attributes of `params`, read once.
+pub fn wall_params(params: &Bound<'_, PyAny>) -> PyResult<WallFollowingParams> {
+    let py = params.py();
+    let get =
+        |name: &Bound<'_, PyString>| -> PyResult<f64> { f64::from_arg(&params.getattr(name)?, &name.to_string()) };
+    Ok(WallFollowingParams {
+        follow_speed_mps: get(intern!(py, "follow_speed_mps"))?,
+        wall_heading_gain: get(intern!(py, "wall_heading_gain"))?,
+        wall_distance_gain: get(intern!(py, "wall_distance_gain"))?,
+        max_offset_rad: get(intern!(py, "max_offset_rad"))?,
+        turn_in_place_rad: get(intern!(py, "turn_in_place_rad"))?,
+        max_turn_radps: get(intern!(py, "max_turn_radps"))?,
+    })
+}
+
 /// The wall follower's command (v_mps, omega_radps) that keeps `wall` on `side` (+1 left, -1
 /// right) at `distance_m`; `params` is anything with `WallFollowingParams`' six attributes.
 #[pyfunction]
@@ -205,18 +220,7 @@ pub fn follow_wall(
     params: &Bound<'_, PyAny>,
 ) -> PyResult<(f64, f64)> {
     let side = side_arg(side)?;
-    let py = params.py();
-    let get = |name: &Bound<'_, pyo3::types::PyString>| -> PyResult<f64> {
-        f64::from_arg(&params.getattr(name)?, &name.to_string())
-    };
-    let params = WallFollowingParams {
-        follow_speed_mps: get(intern!(py, "follow_speed_mps"))?,
-        wall_heading_gain: get(intern!(py, "wall_heading_gain"))?,
-        wall_distance_gain: get(intern!(py, "wall_distance_gain"))?,
-        max_offset_rad: get(intern!(py, "max_offset_rad"))?,
-        turn_in_place_rad: get(intern!(py, "turn_in_place_rad"))?,
-        max_turn_radps: get(intern!(py, "max_turn_radps"))?,
-    };
+    let params = wall_params(params)?;
     let wall = wall.map(|w| w.inner);
     attached(|| follow(wall, side, distance_m, front_blocked, &params))
 }
