@@ -3,8 +3,10 @@ wall follower and the simulator step, as ``fuzzynav.run`` does them for the Bug 
 
 The runs are the tests' first ten hand-made rooms (``tests/hand_made_worlds.py``, default
 noise), each Bug on each room; the per-cycle figure is the wall time of all runs divided by
-the cycles run, best of ``repeats``. ``Simulator.step`` alone (timed apart, robot driving in
-the first room) is shown beside it, so the rest is the Bug's own Python. The CPU time of the
+the cycles run, best of ``repeats``. ``Simulator.step`` alone (timed apart from Python, robot
+driving in the first room) is shown beside it. Since the state machine and its loop moved to
+Rust (``crates/fuzzynav-core/src/bug.rs``, one call per run), the rest is the Bug's own Rust
+and the recording; before, it was the Bug's Python. The CPU time of the
 process (``time.process_time``) is shown too: on a shared machine it moves less than the wall
 time, which counts the time the process waited for a core. There is no peer: the figures are
 compared with themselves across commits (docs/decisions.md quotes them).

@@ -21,9 +21,10 @@ toward) the wall proportional to the distance error. Corners need no special cas
   arcs toward the wall side on a circle of radius ``distance_m`` until it sees the wall again.
 
 The loops over the ring's readings run in the Rust core (``fuzzynav_core::wall_following``):
-the Bugs call them every control cycle. ``SensorRing(robot).ring_scan(scan)`` turns a scan into
-a ``RingScan`` whose methods are the per-cycle tests; the functions below are the same kernels
-over plain lists, kept for callers that have points rather than a scan. The pure-Python
+the Bugs' state machine (in Rust too, ``crates/fuzzynav-core/src/bug.rs``) calls them every
+control cycle. ``SensorRing(robot).ring_scan(scan)`` turns a scan into a ``RingScan`` whose
+methods are the per-cycle tests; the functions below are the same kernels over plain lists,
+kept for callers that have points rather than a scan. The pure-Python
 originals are ``tests/wall_following_reference.py``, which the tests compare the kernels with.
 """
 

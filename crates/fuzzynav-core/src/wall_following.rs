@@ -1,8 +1,8 @@
 //! The Bug baselines' per-cycle geometry: the range ring's returns in the robot frame, the
 //! local wall on the following side, the strip tests ahead and the wall follower's steering law.
 //!
-//! The state machine of Bug1/Bug2 stays in Python (`fuzzynav/bug.py`); these are the loops over
-//! the ring's 16 + 16 readings it runs every control cycle, moved here so a cycle costs a few
+//! The state machine of Bug1/Bug2 (`crate::bug`, once `fuzzynav/bug.py`) runs these loops over
+//! the ring's 16 + 16 readings every control cycle, moved here so a cycle costs a few
 //! microseconds. The formulas are those of the former pure-Python `fuzzynav.wall_following`
 //! (kept as a reference in `tests/wall_following_reference.py`), operation for operation, so
 //! results match it to the last bit except where Python's `math.hypot` and the C library's
