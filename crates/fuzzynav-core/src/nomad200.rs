@@ -308,7 +308,17 @@ impl Nomad200 {
                 offsets.iter().copied().filter(|&(off, _)| !(off == 0.0 && axis_done)).collect();
             let per = offsets.len();
             let mut ranges = vec![0.0; ring.len() * per];
-            if per > 0 {
+            if per > 0 && !near.is_local() {
+                // Too many obstacles within reach for the boxes test: the rays walk the grid,
+                // all sensors' in one batch.
+                let rays = ring.iter().enumerate().flat_map(|(i, &(axis, origin))| {
+                    offsets.iter().map(move |&(off, turn)| {
+                        let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
+                        (origin, [c, s], start(i))
+                    })
+                });
+                near.cast_many(rays, &mut ranges);
+            } else if per > 0 {
                 // A sensor's rays at a time, against the obstacles in the box of their origin
                 // and ends only: after the axis ray's hit, that box is small.
                 let mut rays: Vec<(Vec2, Vec2, f64)> = Vec::with_capacity(per);
