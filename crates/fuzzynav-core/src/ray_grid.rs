@@ -161,6 +161,9 @@ struct Prepared {
     cell: [usize; 2],
     first: (u32, u32),
     step: [usize; 2],
+    /// Where in [`RayGrid::entered_starts`] the lists of cells entered across a column line
+    /// and across a row line begin (`d·cells`, see there).
+    entered: [usize; 2],
     t_edge: [f64; 2],
     dt_edge: [f64; 2],
 }
@@ -208,6 +211,14 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// Cell `c`'s list without the primitives also listed in the neighbour a walk enters it
+    /// from, `d` = 0 to 3 for a step of +1 column, −1 column, +1 row, −1 row:
+    /// `entered_items[entered_starts[d·cells + c] .. entered_starts[d·cells + c + 1]]`. A walk
+    /// is monotone along both axes, and a primitive is listed in a rectangle of cells, so one
+    /// listed in a cell already walked and in this one is listed in the neighbour just left:
+    /// these lists hold each primitive once per walk with no check.
+    entered_starts: Vec<u32>,
+    entered_items: Vec<u32>,
     /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
     all: BoxColumns,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
@@ -407,10 +418,46 @@ impl RayGrid {
             }
         }
         grid.starts = counts;
+        grid.build_entered_lists();
         if n <= BRUTE_MAX {
             grid.all = grid.columns();
         }
         grid
+    }
+
+    /// [`RayGrid::entered_items`]: each cell's list less its neighbour's, for the four ways in.
+    fn build_entered_lists(&mut self) {
+        let (cols, rows) = (self.cols, self.rows);
+        let cells = cols * rows;
+        let list = |c: usize| &self.items[self.starts[c] as usize..self.starts[c + 1] as usize];
+        let mut starts = Vec::with_capacity(4 * cells + 1);
+        let mut items = Vec::with_capacity(4 * self.items.len());
+        starts.push(0);
+        for d in 0..4 {
+            for c in 0..cells {
+                let (col, row) = (c % cols, c / cols);
+                let from = match d {
+                    0 => (col > 0).then(|| c - 1),
+                    1 => (col + 1 < cols).then(|| c + 1),
+                    2 => (row > 0).then(|| c - cols),
+                    _ => (row + 1 < rows).then(|| c + cols),
+                };
+                // Both lists are in build order (ascending): a merge keeps what `from` lacks.
+                let before = from.map_or(&[][..], list);
+                let mut j = 0;
+                for &k in list(c) {
+                    while j < before.len() && before[j] < k {
+                        j += 1;
+                    }
+                    if before.get(j) != Some(&k) {
+                        items.push(k);
+                    }
+                }
+                starts.push(items.len() as u32);
+            }
+        }
+        self.entered_starts = starts;
+        self.entered_items = items;
     }
 
     /// The boxes of all primitives in columns, in build order (at most [`BRUTE_MAX`]).
@@ -579,6 +626,8 @@ impl RayGrid {
         let cell = row * self.cols + col;
         ray.first = (self.starts[cell], self.starts[cell + 1]);
         ray.step = [if step_col { 1 } else { usize::MAX }, if step_row { 1 } else { usize::MAX }];
+        let cells = self.cols * self.rows;
+        ray.entered = [if step_col { 0 } else { cells }, if step_row { 2 * cells } else { 3 * cells }];
         ray.t_edge = [(edge_x - origin[0]) * inv[0], (edge_y - origin[1]) * inv[1]];
         ray.dt_edge = [self.cell_m * inv[0].abs(), self.cell_m * inv[1].abs()];
         ray
@@ -612,19 +661,16 @@ impl RayGrid {
         let ([mut tx, mut ty], [dtx, dty]) = (ray.t_edge, ray.dt_edge);
         let mut best = max_t;
         let mut hit = u32::MAX;
-        // The last two primitives clipped: an obstacle spanning several cells is clipped once.
-        let mut recent = [u32::MAX; 2];
-        let mut list = ray.first;
+        // The first cell's whole list, then each next cell's without its predecessor's: every
+        // primitive is met once.
+        let mut list = &self.items[ray.first.0 as usize..ray.first.1 as usize];
+        let [entered_col, entered_row] = ray.entered;
         loop {
-            for &k in &self.items[list.0 as usize..list.1 as usize] {
-                if k == recent[0] || k == recent[1] {
-                    continue;
-                }
+            for &k in list {
                 let (lo, hi) = self.boxes[k as usize];
                 if !box_hit(lo, hi, origin, inv, best) {
                     continue;
                 }
-                recent = [k, recent[0]];
                 let t = self.clip(k as usize, origin, dir, best);
                 if t < best || (t == best && hit == u32::MAX) {
                     best = t;
@@ -645,8 +691,8 @@ impl RayGrid {
             if col >= self.cols || row >= self.rows {
                 break;
             }
-            let cell = row * self.cols + col;
-            list = (self.starts[cell], self.starts[cell + 1]);
+            let at = row * self.cols + col + if across_col { entered_col } else { entered_row };
+            list = &self.entered_items[self.entered_starts[at] as usize..self.entered_starts[at + 1] as usize];
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
     }
@@ -923,6 +969,40 @@ mod tests {
         // Most of the sets were small enough to test the boxes directly, not all.
         assert!(local_casts > 40, "{local_casts} local sets");
         assert!(local_casts < 160, "{local_casts} local sets");
+    }
+
+    #[test]
+    fn entered_lists_are_the_cell_lists_less_the_neighbours() {
+        let mut rng = Rng::new(13);
+        for (n, extent) in [(40, 10.0), (300, 50.0)] {
+            let polys = random_world(&mut rng, n, extent);
+            let grid = RayGrid::build(polys.iter().enumerate());
+            let (cols, rows) = (grid.cols, grid.rows);
+            let cells = cols * rows;
+            assert!(cells > 4, "{cells} cells");
+            let list = |c: usize| grid.items[grid.starts[c] as usize..grid.starts[c + 1] as usize].to_vec();
+            let mut dropped = 0;
+            for d in 0..4 {
+                for c in 0..cells {
+                    let (col, row) = (c % cols, c / cols);
+                    let from = match d {
+                        0 => (col > 0).then(|| c - 1),
+                        1 => (col + 1 < cols).then(|| c + 1),
+                        2 => (row > 0).then(|| c - cols),
+                        _ => (row + 1 < rows).then(|| c + cols),
+                    };
+                    let before = from.map(list).unwrap_or_default();
+                    let expect: Vec<u32> = list(c).into_iter().filter(|k| !before.contains(k)).collect();
+                    let at = d * cells + c;
+                    let got =
+                        &grid.entered_items[grid.entered_starts[at] as usize..grid.entered_starts[at + 1] as usize];
+                    assert_eq!(got, &expect[..], "n {n}, direction {d}, cell {c}");
+                    dropped += list(c).len() - got.len();
+                }
+            }
+            // Obstacles spanning cells exist, so the lists do drop some.
+            assert!(dropped > 0);
+        }
     }
 
     #[test]
