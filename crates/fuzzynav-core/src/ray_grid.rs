@@ -199,6 +199,16 @@ fn clip_step(interval: (f64, f64), p: Vec2, n: Vec2, origin: Vec2, dir: Vec2) ->
     (if den < 0.0 { enter } else { t_enter }, if den >= 0.0 { exit } else { t_exit })
 }
 
+/// A primitive as a cell's list holds it for the walk: its padded box beside its index, so the
+/// walk reads the list in order with no lookup of the box.
+#[derive(Clone, Copy, Debug)]
+struct Listed {
+    lo: Vec2,
+    hi: Vec2,
+    k: u32,
+    span: (u32, u32),
+}
+
 /// A uniform grid over a set of convex polygons, each identified by the caller's index.
 #[derive(Clone, Debug, Default)]
 pub struct RayGrid {
@@ -219,6 +229,9 @@ pub struct RayGrid {
     /// these lists hold each primitive once per walk with no check.
     entered_starts: Vec<u32>,
     entered_items: Vec<u32>,
+    /// `items` and `entered_items` as [`Listed`], for the walk.
+    listed: Vec<Listed>,
+    entered_listed: Vec<Listed>,
     /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
     all: BoxColumns,
     /// Per primitive: the caller's index, its padded box, its span of `edges`.
@@ -456,6 +469,12 @@ impl RayGrid {
                 starts.push(items.len() as u32);
             }
         }
+        let listed = |&k: &u32| {
+            let (lo, hi) = self.boxes[k as usize];
+            Listed { lo, hi, k, span: self.spans[k as usize] }
+        };
+        self.listed = self.items.iter().map(listed).collect();
+        self.entered_listed = items.iter().map(listed).collect();
         self.entered_starts = starts;
         self.entered_items = items;
     }
@@ -501,7 +520,12 @@ impl RayGrid {
     /// an edge's line), is redone edge by edge in order: the same bits as before in all cases.
     #[inline(always)]
     fn clip(&self, k: usize, origin: Vec2, dir: Vec2, best: f64) -> f64 {
-        let (start, end) = self.spans[k];
+        self.clip_span(self.spans[k], origin, dir, best)
+    }
+
+    /// [`RayGrid::clip`] of the primitive whose edges are `span` of `edges`.
+    #[inline(always)]
+    fn clip_span(&self, (start, end): (u32, u32), origin: Vec2, dir: Vec2, best: f64) -> f64 {
         let pairs = &self.edges[start as usize..end as usize];
         let mut lanes = [(0.0_f64, best); 2];
         for e in pairs {
@@ -663,15 +687,14 @@ impl RayGrid {
         let mut hit = u32::MAX;
         // The first cell's whole list, then each next cell's without its predecessor's: every
         // primitive is met once.
-        let mut list = &self.items[ray.first.0 as usize..ray.first.1 as usize];
+        let mut list = &self.listed[ray.first.0 as usize..ray.first.1 as usize];
         let [entered_col, entered_row] = ray.entered;
         loop {
-            for &k in list {
-                let (lo, hi) = self.boxes[k as usize];
+            for &Listed { lo, hi, k, span } in list {
                 if !box_hit(lo, hi, origin, inv, best) {
                     continue;
                 }
-                let t = self.clip(k as usize, origin, dir, best);
+                let t = self.clip_span(span, origin, dir, best);
                 if t < best || (t == best && hit == u32::MAX) {
                     best = t;
                     hit = k;
@@ -692,7 +715,7 @@ impl RayGrid {
                 break;
             }
             let at = row * self.cols + col + if across_col { entered_col } else { entered_row };
-            list = &self.entered_items[self.entered_starts[at] as usize..self.entered_starts[at + 1] as usize];
+            list = &self.entered_listed[self.entered_starts[at] as usize..self.entered_starts[at + 1] as usize];
         }
         (hit != u32::MAX).then(|| (self.ids[hit as usize] as usize, best))
     }
