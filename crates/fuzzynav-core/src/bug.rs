@@ -555,7 +555,7 @@ impl BugRun {
     fn start_boundary(&mut self, here: [f64; 2]) -> Result<()> {
         self.state = BugState::FollowBoundary;
         // Turning left at the hit puts the obstacle on the right.
-        self.side = opposite(self.local_direction);
+        self.side = self.local_direction.opposite();
         self.hit_xy = here;
         self.left_hit = false;
         self.boundary_m = 0.0;
@@ -628,7 +628,7 @@ impl BugRun {
                 // never back. So too once going back has missed L in this run.
                 self.going_back = !(ahead_m <= circumference / 2.0 || loop_m > 0.0 || self.back_missed);
                 if self.going_back {
-                    self.side = opposite(self.side);
+                    self.side = self.side.opposite();
                     self.turning_round = true;
                     self.turn_round_rad = wrap_angle(theta + PI);
                     self.target_boundary_m = circumference - ahead_m;
@@ -793,14 +793,6 @@ impl BugRun {
             self.turn_sign = sign;
         }
         Ok(command)
-    }
-}
-
-/// The other side.
-fn opposite(side: Side) -> Side {
-    match side {
-        Side::Left => Side::Right,
-        Side::Right => Side::Left,
     }
 }
 

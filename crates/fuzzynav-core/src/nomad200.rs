@@ -308,32 +308,25 @@ impl Nomad200 {
                 offsets.iter().copied().filter(|&(off, _)| !(off == 0.0 && axis_done)).collect();
             let per = offsets.len();
             let mut ranges = vec![0.0; ring.len() * per];
-            if per > 0 && !near.is_local() {
-                // Too many obstacles within reach for the boxes test: the rays walk the grid,
-                // all sensors' in one batch.
-                let rays = ring.iter().enumerate().flat_map(|(i, &(axis, origin))| {
+            let rays: Vec<(Vec2, Vec2, f64)> = ring
+                .iter()
+                .enumerate()
+                .flat_map(|(i, &(axis, origin))| {
                     offsets.iter().map(move |&(off, turn)| {
                         let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
                         (origin, [c, s], start(i))
                     })
-                });
-                near.cast_many(rays, &mut ranges);
+                })
+                .collect();
+            if !near.is_local() {
+                // Too many obstacles within reach for the boxes test: the rays walk the grid,
+                // all sensors' in one batch.
+                near.cast_many(rays.iter().copied(), &mut ranges);
             } else if per > 0 {
                 // A sensor's rays at a time, against the obstacles in the box of their origin
                 // and ends only: after the axis ray's hit, that box is small.
-                let mut rays: Vec<(Vec2, Vec2, f64)> = Vec::with_capacity(per);
-                for (i, (&(axis, origin), out)) in ring.iter().zip(ranges.chunks_mut(per)).enumerate() {
-                    let reach = start(i);
-                    let (mut min, mut max) = (origin, origin);
-                    rays.clear();
-                    for &(off, turn) in &offsets {
-                        let (s, c) = if off == 0.0 { axis } else { rotate(axis, turn) };
-                        let end = [origin[0] + reach * c, origin[1] + reach * s];
-                        min = [min[0].min(end[0]), min[1].min(end[1])];
-                        max = [max[0].max(end[0]), max[1].max(end[1])];
-                        rays.push((origin, [c, s], reach));
-                    }
-                    near.cast_group(min, max, rays.iter().copied(), out);
+                for (group, out) in rays.chunks(per).zip(ranges.chunks_mut(per)) {
+                    near.cast_group(group, out);
                 }
             }
             (0..ring.len()).map(|i| ranges[i * per..(i + 1) * per].iter().fold(start(i), |a, &b| a.min(b))).collect()

@@ -221,16 +221,15 @@ pub struct RayGrid {
     /// `items[starts[c] .. starts[c + 1]]` are the primitives listed in cell `c` (row-major).
     starts: Vec<u32>,
     items: Vec<u32>,
-    /// Cell `c`'s list without the primitives also listed in the neighbour a walk enters it
-    /// from, `d` = 0 to 3 for a step of +1 column, −1 column, +1 row, −1 row:
-    /// `entered_items[entered_starts[d·cells + c] .. entered_starts[d·cells + c + 1]]`. A walk
-    /// is monotone along both axes, and a primitive is listed in a rectangle of cells, so one
-    /// listed in a cell already walked and in this one is listed in the neighbour just left:
-    /// these lists hold each primitive once per walk with no check.
-    entered_starts: Vec<u32>,
-    entered_items: Vec<u32>,
-    /// `items` and `entered_items` as [`Listed`], for the walk.
+    /// `items` as [`Listed`], for the walk's first cell.
     listed: Vec<Listed>,
+    /// Cell `c`'s list without the primitives also listed in the neighbour a walk enters it
+    /// from ([`RayGrid::entered_from`]), `d` = 0 to 3 for a step of +1 column, −1 column, +1
+    /// row, −1 row: `entered_listed[entered_starts[d·cells + c] .. entered_starts[d·cells + c +
+    /// 1]]`. A walk is monotone along both axes, and a primitive is listed in a rectangle of
+    /// cells, so one listed in a cell already walked and in this one is listed in the
+    /// neighbour just left: these lists hold each primitive once per walk with no check.
+    entered_starts: Vec<u32>,
     entered_listed: Vec<Listed>,
     /// Every primitive's box, for grids of at most [`BRUTE_MAX`].
     all: BoxColumns,
@@ -297,28 +296,26 @@ impl<'a> Nearby<'a> {
         }
     }
 
-    /// [`Nearby::cast_many`] for a group of rays that stay in the box `[min, max]`, smaller
-    /// than the reach given to [`RayGrid::nearby`], such as a sensor's cone (the box of its
-    /// origin and its rays' ends): against only the nearby primitives whose box overlaps it,
-    /// fewer boxes for each ray to test. When there were too many nearby primitives, the rays
-    /// walk the grid; a caller with many groups then does better to cast them as one batch
+    /// [`Nearby::cast_many`] for a group of rays, such as a sensor's cone, that stay in a box
+    /// smaller than the reach given to [`RayGrid::nearby`] (the box of their origins and ends,
+    /// worked out here): against only the nearby primitives whose box overlaps it, fewer boxes
+    /// for each ray to test. When there were too many nearby primitives, the rays walk the
+    /// grid; a caller with many groups then does better to cast them as one batch
     /// ([`Nearby::cast_many`]), which the walk prepares together (a sensor's cones queried
     /// one by one from the grid cut instructions but cost more mispredicted branches than
     /// they saved: 68.3k instructions and 731 mispredictions a scan in the 200-obstacle
     /// bench world, against 76.3k and 683 batched, by callgrind's branch simulation).
-    pub fn cast_group(
-        &mut self,
-        min: Vec2,
-        max: Vec2,
-        rays: impl IntoIterator<Item = (Vec2, Vec2, f64)>,
-        out: &mut [f64],
-    ) {
+    pub fn cast_group(&mut self, rays: &[(Vec2, Vec2, f64)], out: &mut [f64]) {
         let Some(local) = &self.local else {
-            self.grid.cast_many(rays, out);
+            self.grid.cast_many(rays.iter().copied(), out);
             return;
         };
+        let ends = rays.iter().flat_map(|&(o, d, t)| [o, [o[0] + t * d[0], o[1] + t * d[1]]]);
+        let (min, max) = ends.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+            ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+        });
         let Some((min, max)) = widened(min, max) else {
-            self.grid.cast_many(rays, out);
+            self.grid.cast_many(rays.iter().copied(), out);
             return;
         };
         let group = &mut self.group;
@@ -329,7 +326,7 @@ impl<'a> Nearby<'a> {
                 group.push(local.ids[j], (lo, hi));
             }
         }
-        self.grid.cast_local(group, rays, out);
+        self.grid.cast_local(group, rays.iter().copied(), out);
     }
 
     /// Whether the rays test the nearby primitives rather than walk the grid.
@@ -438,23 +435,29 @@ impl RayGrid {
         grid
     }
 
-    /// [`RayGrid::entered_items`]: each cell's list less its neighbour's, for the four ways in.
-    fn build_entered_lists(&mut self) {
+    /// The neighbour a walk leaves to enter cell `c` the way `d` (0 to 3: a step of +1 column,
+    /// −1 column, +1 row, −1 row), `None` when `c` is on that edge of the grid.
+    fn entered_from(&self, d: usize, c: usize) -> Option<usize> {
         let (cols, rows) = (self.cols, self.rows);
-        let cells = cols * rows;
+        let (col, row) = (c % cols, c / cols);
+        match d {
+            0 => (col > 0).then(|| c - 1),
+            1 => (col + 1 < cols).then(|| c + 1),
+            2 => (row > 0).then(|| c - cols),
+            _ => (row + 1 < rows).then(|| c + cols),
+        }
+    }
+
+    /// [`RayGrid::entered_listed`]: each cell's list less its neighbour's, for the four ways in.
+    fn build_entered_lists(&mut self) {
+        let cells = self.cols * self.rows;
         let list = |c: usize| &self.items[self.starts[c] as usize..self.starts[c + 1] as usize];
         let mut starts = Vec::with_capacity(4 * cells + 1);
         let mut items = Vec::with_capacity(4 * self.items.len());
         starts.push(0);
         for d in 0..4 {
             for c in 0..cells {
-                let (col, row) = (c % cols, c / cols);
-                let from = match d {
-                    0 => (col > 0).then(|| c - 1),
-                    1 => (col + 1 < cols).then(|| c + 1),
-                    2 => (row > 0).then(|| c - cols),
-                    _ => (row + 1 < rows).then(|| c + cols),
-                };
+                let from = self.entered_from(d, c);
                 // Both lists are in build order (ascending): a merge keeps what `from` lacks.
                 let before = from.map_or(&[][..], list);
                 let mut j = 0;
@@ -476,7 +479,6 @@ impl RayGrid {
         self.listed = self.items.iter().map(listed).collect();
         self.entered_listed = items.iter().map(listed).collect();
         self.entered_starts = starts;
-        self.entered_items = items;
     }
 
     /// The boxes of all primitives in columns, in build order (at most [`BRUTE_MAX`]).
@@ -757,22 +759,14 @@ impl RayGrid {
     /// The primitives whose padded box overlaps `[min, max]` widened by the rounding margin
     /// [`widened`], or `None` when they are too many for [`BoxColumns`] (see [`RayGrid::nearby`]).
     fn local(&self, min: Vec2, max: Vec2) -> Option<BoxColumns> {
-        let mut columns = BoxColumns::default();
-        self.local_into(min, max, &mut columns).then_some(columns)
-    }
-
-    /// [`RayGrid::local`] into `columns`: false (and `columns` unspecified) when too many.
-    fn local_into(&self, min: Vec2, max: Vec2, columns: &mut BoxColumns) -> bool {
         let n = self.ids.len();
         if n == 0 || n > 64 * NEARBY_SEEN_WORDS {
-            return false;
+            return None;
         }
-        let Some((min, max)) = widened(min, max) else {
-            return false;
-        };
-        columns.clear();
+        let (min, max) = widened(min, max)?;
+        let mut columns = BoxColumns::default();
         if max[0] < self.min[0] || max[1] < self.min[1] || min[0] > self.max[0] || min[1] > self.max[1] {
-            return true;
+            return Some(columns);
         }
         // The square's cells cover every primitive box that overlaps it: the cells of a box
         // and of the square come from the same rounding, which is monotone.
@@ -785,7 +779,7 @@ impl RayGrid {
                 let list = &self.items[self.starts[cell] as usize..self.starts[cell + 1] as usize];
                 listed += list.len();
                 if listed > NEARBY_MAX_LISTED {
-                    return false;
+                    return None;
                 }
                 for &k in list {
                     let (lo, hi) = self.boxes[k as usize];
@@ -801,12 +795,12 @@ impl RayGrid {
                 let k = w * 64 + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 if columns.count == BRUTE_MAX {
-                    return false;
+                    return None;
                 }
                 columns.push(k as u32, self.boxes[k]);
             }
         }
-        true
+        Some(columns)
     }
 
     /// Calls `visit` once with the caller's index of every primitive whose (padded) bounding
@@ -972,11 +966,7 @@ mod tests {
                 // In groups of 4 rays, each in the box of its rays' origins and ends.
                 let mut grouped = vec![f64::NAN; rays.len()];
                 for (group, out) in rays.chunks(4).zip(grouped.chunks_mut(4)) {
-                    let ends = group.iter().flat_map(|&(o, d, t)| [o, [o[0] + t * d[0], o[1] + t * d[1]]]);
-                    let (min, max) = ends.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
-                        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
-                    });
-                    near.cast_group(min, max, group.iter().copied(), out);
+                    near.cast_group(group, out);
                 }
                 for (i, &expect) in walk.iter().enumerate() {
                     // Equal as numbers: an origin inside two primitives may read 0 or -0.
@@ -1000,26 +990,23 @@ mod tests {
         for (n, extent) in [(40, 10.0), (300, 50.0)] {
             let polys = random_world(&mut rng, n, extent);
             let grid = RayGrid::build(polys.iter().enumerate());
-            let (cols, rows) = (grid.cols, grid.rows);
-            let cells = cols * rows;
+            let cells = grid.cols * grid.rows;
             assert!(cells > 4, "{cells} cells");
             let list = |c: usize| grid.items[grid.starts[c] as usize..grid.starts[c + 1] as usize].to_vec();
             let mut dropped = 0;
             for d in 0..4 {
                 for c in 0..cells {
-                    let (col, row) = (c % cols, c / cols);
-                    let from = match d {
-                        0 => (col > 0).then(|| c - 1),
-                        1 => (col + 1 < cols).then(|| c + 1),
-                        2 => (row > 0).then(|| c - cols),
-                        _ => (row + 1 < rows).then(|| c + cols),
-                    };
-                    let before = from.map(list).unwrap_or_default();
+                    let before = grid.entered_from(d, c).map(list).unwrap_or_default();
                     let expect: Vec<u32> = list(c).into_iter().filter(|k| !before.contains(k)).collect();
                     let at = d * cells + c;
-                    let got =
-                        &grid.entered_items[grid.entered_starts[at] as usize..grid.entered_starts[at + 1] as usize];
-                    assert_eq!(got, &expect[..], "n {n}, direction {d}, cell {c}");
+                    let entered =
+                        &grid.entered_listed[grid.entered_starts[at] as usize..grid.entered_starts[at + 1] as usize];
+                    let got: Vec<u32> = entered.iter().map(|l| l.k).collect();
+                    assert_eq!(got, expect, "n {n}, direction {d}, cell {c}");
+                    // Each entry carries its primitive's box and edge span.
+                    assert!(entered
+                        .iter()
+                        .all(|l| (l.lo, l.hi) == grid.boxes[l.k as usize] && l.span == grid.spans[l.k as usize]));
                     dropped += list(c).len() - got.len();
                 }
             }

@@ -62,6 +62,14 @@ impl Side {
         }
     }
 
+    /// The other side.
+    pub fn opposite(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+
     /// The side of `sign` (+1 left, −1 right); any other value is a [`Error::Config`] naming
     /// `field`.
     pub fn from_sign(field: &str, sign: i64) -> Result<Side> {
