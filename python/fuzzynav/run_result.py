@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections import Counter
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -124,7 +123,7 @@ class RunRecorder:
 
     def counts(self) -> dict[str, int]:
         """Cycles per behavior, in the order each first ran."""
-        return _counts(self.chosen)
+        return _counts(np.array(self.chosen, dtype=np.int8))
 
     def result(
         self,
@@ -140,10 +139,10 @@ class RunRecorder:
         return run_result(self.sim, controller, seed, reason, goal_xy, table, behavior, plans_xy)
 
 
-def _counts(chosen: list[int]) -> dict[str, int]:
+def _counts(behavior: NDArray[np.int8]) -> dict[str, int]:
     """Cycles per behavior index, by name, in the order each first ran."""
-    tally = Counter(chosen)
-    return {BEHAVIORS[i]: tally[i] for i in dict.fromkeys(chosen)}
+    values, first, counts = np.unique(behavior, return_index=True, return_counts=True)
+    return {BEHAVIORS[int(values[i])]: int(counts[i]) for i in np.argsort(first)}
 
 
 def run_result(
@@ -183,7 +182,7 @@ def run_result(
         collisions=sim.collisions,
         final_error_m=math.hypot(tx - bx, ty - by),
         goal_distance_m=math.hypot(tx - goal_xy[0], ty - goal_xy[1]),
-        behavior_counts=_counts(trace.behavior.tolist()),
+        behavior_counts=_counts(trace.behavior),
         plans_xy=plans_xy,
         trace=trace,
     )

@@ -10,7 +10,7 @@ use pyo3::types::PyString;
 
 use crate::detach::detach;
 use crate::errors::OrRaise;
-use crate::input::{i64_arg, point_arg, FromArg};
+use crate::input::{f64_attr, i64_arg, point_arg};
 use crate::simulator::Simulator;
 use crate::wall_following::wall_params;
 
@@ -20,8 +20,7 @@ const COLUMNS: usize = 14;
 /// `BugParams`' attributes of `params` (its `wall` through `wall_params`).
 fn bug_params(params: &Bound<'_, PyAny>) -> PyResult<BugParams> {
     let py = params.py();
-    let get =
-        |name: &Bound<'_, PyString>| -> PyResult<f64> { f64::from_arg(&params.getattr(name)?, &name.to_string()) };
+    let get = |name: &Bound<'_, PyString>| f64_attr(params, name);
     Ok(BugParams {
         time_limit_s: get(intern!(py, "time_limit_s"))?,
         goal_tolerance_m: get(intern!(py, "goal_tolerance_m"))?,

@@ -111,6 +111,12 @@ fn check_shape(field: &str, got: &[usize], want: &[Option<usize>]) -> PyResult<(
     Err(config_error(field, format!("array of shape {got:?}"), &format!("expected shape ({render}{trailing})")))
 }
 
+/// The float attribute `name` of `obj` (a parameters dataclass read once per call), converted
+/// as [`FromArg`] converts an argument named `name`.
+pub fn f64_attr(obj: &Bound<'_, PyAny>, name: &Bound<'_, pyo3::types::PyString>) -> PyResult<f64> {
+    f64::from_arg(&obj.getattr(name)?, &name.to_string())
+}
+
 /// `value` if finite; a `ConfigError` naming `field` otherwise.
 pub fn finite(field: &str, value: f64) -> PyResult<f64> {
     fuzzynav_core::error::finite(field, value).map_err(crate::errors::to_py_err)

@@ -17,7 +17,7 @@ use pyo3::types::PyString;
 
 use crate::detach::attached;
 use crate::errors::OrRaise;
-use crate::input::{f64_array, i64_arg, FromArg};
+use crate::input::{f64_array, f64_attr, i64_arg};
 use crate::nomad200::{Nomad200, Scan};
 
 /// The side argument (+1 left, -1 right) as the core's `Side`.
@@ -197,8 +197,7 @@ pub fn ring_points(
 /// `WallFollowingParams`' six attributes of `params`, read once.
 pub fn wall_params(params: &Bound<'_, PyAny>) -> PyResult<WallFollowingParams> {
     let py = params.py();
-    let get =
-        |name: &Bound<'_, PyString>| -> PyResult<f64> { f64::from_arg(&params.getattr(name)?, &name.to_string()) };
+    let get = |name: &Bound<'_, PyString>| f64_attr(params, name);
     Ok(WallFollowingParams {
         follow_speed_mps: get(intern!(py, "follow_speed_mps"))?,
         wall_heading_gain: get(intern!(py, "wall_heading_gain"))?,
