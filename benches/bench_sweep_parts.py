@@ -14,6 +14,13 @@ docs/decisions.md quote them).
 Run from the repository root (with fuzzynav installed)::
 
     python benches/bench_sweep_parts.py   # about 20 s
+
+For instruction counts, which a shared machine's load does not move, ``--reads-once N`` makes
+the same worlds and poses, then reads the first ``N`` poses of each world once, untimed: the
+difference of two callgrind totals (say ``N`` = 20 and 120, with ``PYTHONHASHSEED=0``) divided
+by the extra reads (24 worlds x 100) is the cost of a read from Python::
+
+    PYTHONHASHSEED=0 valgrind --tool=callgrind python benches/bench_sweep_parts.py --reads-once 20
 """
 
 from __future__ import annotations
@@ -23,7 +30,7 @@ import sys
 import time
 
 import numpy as np
-from fuzzynav import Localizer, Nomad200, Rng
+from fuzzynav import Localizer, Nomad200, Rng, World
 from fuzzynav.scenarios import _draw, generate, generator_params
 from rich.console import Console
 from rich.table import Table
@@ -42,11 +49,39 @@ def best_ms(repeats: int, work: object) -> float:
     return min(times) * 1e3
 
 
+POSES = 200
+
+
+def world_poses() -> list[tuple[World, list[tuple[float, float, float]]]]:
+    """The worlds of ``SEEDS`` at 0, 60 and 140 %, each with ``POSES`` random free poses."""
+    p = generator_params()
+    worlds_poses = []
+    for seed in SEEDS:
+        for ratio in (0.0, 0.6, 1.4):
+            world = generate(seed, ratio).world
+            draw = np.random.default_rng(seed)
+            poses: list[tuple[float, float, float]] = []
+            while len(poses) < POSES:
+                x, y = draw.uniform(0.5, p.width_m - 0.5), draw.uniform(0.5, p.height_m - 0.5)
+                if not world.collides_disk(x, y, 0.3):
+                    poses.append((x, y, draw.uniform(-3.0, 3.0)))
+            worlds_poses.append((world, poses))
+    return worlds_poses
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--reads-once", type=int, metavar="N", help="only read N poses of each world once")
     args = parser.parse_args()
-    p = generator_params()
+    if args.reads_once is not None:
+        robot, rng = Nomad200(), Rng(1)
+        worlds_poses = world_poses()
+        for world, poses in worlds_poses:
+            for pose in poses[: args.reads_once]:
+                robot.read(world, pose, rng)
+        print(f"{len(worlds_poses)} worlds x {min(args.reads_once, POSES)} reads")
+        return 0
 
     def draws() -> None:
         _draw.cache_clear()
@@ -60,17 +95,7 @@ def main() -> int:
     localizer_ms = best_ms(args.repeats, lambda: [Localizer(g) for g in grids]) / len(grids)
 
     robot, rng = Nomad200(), Rng(1)
-    worlds_poses = []
-    for seed in SEEDS:
-        for ratio in (0.0, 0.6, 1.4):
-            world = generate(seed, ratio).world
-            draw = np.random.default_rng(seed)
-            poses: list[tuple[float, float, float]] = []
-            while len(poses) < 200:
-                x, y = draw.uniform(0.5, p.width_m - 0.5), draw.uniform(0.5, p.height_m - 0.5)
-                if not world.collides_disk(x, y, 0.3):
-                    poses.append((x, y, draw.uniform(-3.0, 3.0)))
-            worlds_poses.append((world, poses))
+    worlds_poses = world_poses()
     reads = sum(len(poses) for _, poses in worlds_poses)
 
     def read_all() -> None:
